@@ -1,0 +1,55 @@
+# pushrec: compose backend, robot, controller, learner, push and experiment.
+defaults:
+  - base_config
+  - backend: mujoco
+  - robot: table1
+  - controller: default
+  - learner: none
+  - push: single
+  - experiment: trial
+  - _self_
+
+seed: 0
+record: false            # write the trial's time series (timeseries.csv)
+render: false            # write a film strip (filmstrip.png)
+
+trial:
+  com_height: 0.92       # m, initial CoM height above the support sole
+  lift_height: 0.05      # m, the raised foot's sole above the floor
+  settle_time: 1.0       # s of balancing before the state is saved
+  push_start: 0.1        # s after the trial starts
+  duration: 5.0          # s, time limit of a trial
+  fall_com_height: 0.65  # m, a fall (paper §IV-B)
+
+stopped:                 # Stopped State (paper §II): all below threshold for the dwell
+  com_speed: 0.05        # m/s
+  angular_momentum: 0.5  # kg·m²/s about the CoM
+  com_acceleration: 0.5  # m/s²
+  angular_momentum_rate: 2.0  # N·m
+  dwell: 0.25            # s
+
+measures:
+  lipm_height: 0.9       # m, l of Eq. 1 (the average CoM height)
+
+step:                    # Desired Step Location Calculator
+  query: continuous      # once | continuous
+  predict: touchdown     # none | touchdown
+  freeze: 0.1            # s before the planned touchdown, no more queries
+  offset: null           # [dx, dy] m: a fixed offset instead of the learner
+
+filmstrip:
+  frame_interval: 0.04   # s between frames (paper Fig. 1)
+  frames: 12
+  columns: 6
+  width: 320             # px per frame
+  height: 400
+  camera: {distance: 2.6, azimuth: 135.0, elevation: -12.0}
+
+hydra:
+  run:
+    dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}-${experiment.name}
+  sweep:
+    dir: outputs/multiruns/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,57 @@
+# Stepping and Stopping Control Systems (paper §II). Heights are CoM heights above the support
+# sole; foot-task gains are accelerations per metre (1/s²) and per m/s (1/s).
+defaults:
+  - base_controller
+  - _self_
+
+name: default
+control_hz: 250          # Hz, torque updates; the physics steps at backend.timestep
+gravity: 9.81            # m/s², the controllers' model
+
+balance:                 # support-foot balance law, shared by both control systems
+  height_kp: 100.0       # 1/s²
+  height_kd: 20.0        # 1/s
+  orient_kp: 400.0       # N·m/rad, torso attitude
+  orient_kd: 40.0        # N·m·s/rad
+  yaw_kp: 100.0          # N·m/rad
+  yaw_kd: 10.0           # N·m·s/rad
+  friction: 0.7          # assumed friction coefficient (the floor's is 1.0)
+  yaw_friction_radius: 0.03   # m
+  cop_margin: 0.01       # m from the sole edge
+  min_normal_force: 0.1  # × weight
+  max_normal_force: 3.0  # × weight
+  contact_damping: 20.0  # 1/s
+  regularization: 0.001  # Tikhonov weight of the inverse-dynamics solve
+  reach: 0.96            # fraction of the leg length a leg may extend to
+
+swing:
+  clearance: 0.06        # m above the start height
+  depth: 0.03            # m below the floor at the end of the path
+  rise_fraction: 0.4
+  travel_fraction: 0.85
+  touchdown_force: 5.0   # N
+  min_touchdown_fraction: 0.4
+  foot_clearance: 0.03   # m between the swing and support soles
+  crossing_distance: 0.17  # m ahead/behind the support sole before a crossing step goes
+                           # sideways (half a foot + the shin radius + 3 cm)
+  crossing_x_fraction: 0.6 # a crossing step moves along x in this fraction of the travel
+  duration: 0.25         # s, decision event to the end of the swing path
+
+stepping:
+  trigger_speed: 0.15    # m/s, horizontal CoM speed that starts the capture step
+  com_height: 0.92       # m
+  balance_cop_gain: 2.0  # β before the decision event (DCM law)
+  step_distance: 0.3     # m: during the swing the support CoP steers the capture point to
+                         # touch down this far from the support sole (clear of it)
+  swing_cop_gain_range: [-3.0, 1.0]  # β limits during the swing
+  foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
+
+stopping:
+  com_height: 0.92       # m
+  cop_gain: 2.0          # β (DCM law)
+  lift_height: 0.08      # m, trailing sole height
+  lift_time: 0.25        # s
+  tuck: 1.0              # 0: lift the trailing foot straight up; 1: carry it under its hip
+  liftoff_timeout: 0.2   # s, the trailing foot must be off the floor by then
+  liftoff_height: 0.01   # m, sole height that counts as lifted off
+  foot: {kp: 400.0, kd: 40.0, rot_kp: 400.0, rot_kd: 40.0}

@@ -1,0 +1,147 @@
+"""The backend-neutral interface between simulators and everything else.
+
+A backend owns one simulator instance of the robot of :mod:`pushrec.robot`. Controllers,
+the step-location calculator, learners and measures see only :class:`RobotState` and
+:class:`Dynamics`; they never import a simulator.
+
+Conventions: world frame x forward, y left, z up, the floor at z = 0; SI units. Generalized
+velocities are ``v = [6 floating-base dofs, 12 joints in robot.joint_names() order]``; the base
+dofs may use any convention as long as ``Dynamics`` is consistent within itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+N_BASE = 6  # unactuated floating-base dofs at the front of v
+
+
+@dataclass(frozen=True)
+class FootState:
+    """One foot: its sole-centre frame, its velocity and its contact with the floor."""
+
+    pos: np.ndarray  # (3,) sole centre, world, m
+    rot: np.ndarray  # (3, 3) foot orientation, columns = foot axes in world
+    lin_vel: np.ndarray  # (3,) sole centre velocity, m/s
+    ang_vel: np.ndarray  # (3,) world, rad/s
+    normal_force: float  # N, total normal force from the floor (0 when airborne)
+    cop: np.ndarray  # (3,) centre of pressure on the floor, world (sole centre when airborne)
+
+    @property
+    def in_contact(self) -> bool:
+        """Whether the floor pushes on this foot at all."""
+        return self.normal_force > 0.0
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """Everything a controller or a measure may know about the robot at one instant."""
+
+    time: float  # s
+    com: np.ndarray  # (3,) centre of mass, world, m
+    com_vel: np.ndarray  # (3,) m/s
+    com_acc: np.ndarray  # (3,) m/s², over the last control period
+    angmom: np.ndarray  # (3,) angular momentum about the CoM, kg·m²/s
+    angmom_rate: np.ndarray  # (3,) its rate over the last control period, N·m
+    base_pos: np.ndarray  # (3,) torso frame origin (hip centre), world
+    base_rot: np.ndarray  # (3, 3) torso orientation
+    base_lin_vel: np.ndarray  # (3,) world
+    base_ang_vel: np.ndarray  # (3,) world
+    q: np.ndarray  # (12,) joint positions, rad, robot.joint_names() order
+    qd: np.ndarray  # (12,) joint velocities, rad/s
+    feet: dict[str, FootState]  # "left", "right"
+    other_contact: bool  # a body other than the feet touches the floor
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Equations of motion ``M v̇ + h = Sᵀτ + Σ Jᵀ λ`` at the current state."""
+
+    mass_matrix: np.ndarray  # (nv, nv)
+    bias: np.ndarray  # (nv,) Coriolis, centrifugal, gravity and passive forces (h)
+    foot_jac: dict[str, np.ndarray]  # (6, nv) at the sole centre: linear rows, then angular
+    foot_jacdot_v: dict[str, np.ndarray]  # (6,) J̇ v at the sole centre
+    total_mass: float  # kg
+
+
+@dataclass(frozen=True)
+class Push:
+    """An external force on the torso over a time window (the only external force allowed)."""
+
+    force: np.ndarray  # (3,) world, N
+    point: np.ndarray  # (3,) application point in the torso frame, m
+    start: float  # s
+    duration: float  # s
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """What a simulator must offer."""
+
+    @property
+    def timestep(self) -> float:
+        """Physics step, s."""
+        ...
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        ...
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """(12,) actuator limits, N·m, in joint order."""
+        ...
+
+    def set_configuration(
+        self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray
+    ) -> None:
+        """Place the robot at rest in a configuration (initialisation only); time = 0."""
+        ...
+
+    def snapshot(self) -> np.ndarray:
+        """Full simulator state, for :meth:`restore`."""
+        ...
+
+    def restore(self, snap: np.ndarray) -> None:
+        """Return to a snapshot; removes any scheduled push."""
+        ...
+
+    def schedule_push(self, push: Push | None) -> None:
+        """Apply ``push`` during its window only (``None`` clears it)."""
+        ...
+
+    def state(self) -> RobotState:
+        """The robot's state now."""
+        ...
+
+    def dynamics(self) -> Dynamics:
+        """The equations of motion now."""
+        ...
+
+    def step(self, torques: np.ndarray, n: int) -> None:
+        """Hold joint torques (clipped to the actuator limits) for ``n`` physics steps."""
+        ...
+
+    def applied_torques(self) -> np.ndarray:
+        """(12,) the torques the actuators applied in the last physics step."""
+        ...
+
+    def external_force(self) -> np.ndarray:
+        """(3,) total external force (not gravity or contact) on the robot in the last step."""
+        ...
+
+    def warnings(self) -> dict[str, int]:
+        """Simulator warnings raised so far, by name (empty when none)."""
+        ...
+
+    def render(self, *, width: int, height: int, markers: list[dict[str, object]]) -> np.ndarray:
+        """An RGB frame (height, width, 3) of the robot now, with marker shapes drawn."""
+        ...
+
+    def close(self) -> None:
+        """Release the simulator."""
+        ...

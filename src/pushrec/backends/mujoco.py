@@ -1,0 +1,354 @@
+"""MuJoCo backend: the robot of :mod:`pushrec.robot` compiled from generated MJCF.
+
+Control ticks use MuJoCo's split step: ``mj_step1`` computes kinematics, the mass matrix and
+the bias forces for the current ``qpos``/``qvel`` (read by :meth:`state` and
+:meth:`dynamics`), the controller sets ``ctrl``, ``mj_step2`` finishes that physics step and
+the remaining steps of the control period run inside MuJoCo (``mj_step(nstep=n-1)``). Foot
+contact forces are read after the last physics step of each period (they are the constraint
+forces of that step, i.e. one physics step old at the next tick).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import mujoco
+from pushrec import robot as rb
+from pushrec.backends.base import Dynamics, FootState, Push, RobotState
+
+_WARNING_NAMES = [n for n in mujoco.mjtWarning.__members__ if n != "mjNWARNING"]
+
+
+class MujocoBackend:
+    """One MuJoCo simulation of the robot.
+
+    Args:
+        robot: the robot description.
+        timestep: physics step, s.
+        integrator: MuJoCo integrator name (``implicitfast``, ``Euler``, ...).
+        cone: friction cone (``elliptic`` or ``pyramidal``).
+        solver: constraint solver (``Newton``, ``CG``, ``PGS``).
+        iterations: solver iterations per step.
+        impratio: frictional-to-normal impedance ratio.
+    """
+
+    def __init__(
+        self,
+        robot: rb.RobotDescription,
+        *,
+        timestep: float,
+        integrator: str,
+        cone: str,
+        solver: str,
+        iterations: int,
+        impratio: float,
+    ) -> None:
+        xml = rb.to_mjcf(
+            robot,
+            timestep=timestep,
+            options={
+                "integrator": integrator,
+                "cone": cone,
+                "solver": solver,
+                "iterations": str(iterations),
+                "impratio": f"{impratio:.6g}",
+            },
+        )
+        self.xml = xml
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._joint_names = rb.joint_names()
+        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in self._joint_names]
+        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
+        self._vadr = np.array([m.jnt_dofadr[j] for j in jids])
+        if list(self._vadr) != list(range(6, 18)):
+            raise RuntimeError(f"unexpected dof layout {self._vadr}; expected joints at 6..17")
+        self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
+        self._floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, rb.FLOOR)
+        self._foot_body = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.foot_body(s)) for s in rb.SIDES
+        }
+        self._sole = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
+        }
+        self._foot_geoms = {
+            s: {g for g in range(m.ngeom) if m.geom_bodyid[g] == self._foot_body[s]}
+            for s in rb.SIDES
+        }
+        self._torque_limits = m.actuator_ctrlrange[:, 1].copy()
+        self._total_mass = float(m.body_subtreemass[self._torso])
+        self._nv = m.nv
+        self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
+        self._push: Push | None = None
+        self._push_steps: tuple[int, int] = (0, 0)
+        self._push_point = np.zeros(3)
+        self._step_count = 0
+        self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
+        self._other_contact = False
+        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._acc = (np.zeros(3), np.zeros(3))
+        self._warn_base = np.zeros(len(_WARNING_NAMES), dtype=int)
+        self._renderer: mujoco.Renderer | None = None
+        self._jbuf = np.zeros((3, self._nv))
+        self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+
+    # --- properties -------------------------------------------------------------------------
+    @property
+    def timestep(self) -> float:
+        """Physics step, s."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self._step_count * self.timestep
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """(12,) actuator torque limits, N·m."""
+        return self._torque_limits.copy()
+
+    # --- set-up -----------------------------------------------------------------------------
+    def set_configuration(
+        self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray
+    ) -> None:
+        """Place the robot at rest (initialisation only); resets time to 0."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[0:3] = base_pos
+        self.data.qpos[3:7] = base_quat
+        self.data.qpos[self._qadr] = q
+        self._after_reset(0)
+
+    def _after_reset(self, step_count: int) -> None:
+        self._step_count = step_count
+        self.data.time = step_count * self.timestep
+        self._fresh = False
+        self._prev = None
+        self._acc = (np.zeros(3), np.zeros(3))
+        self._push = None
+        self.data.xfrc_applied[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._read_contacts()
+        self._fresh = True
+
+    def snapshot(self) -> np.ndarray:
+        """Full integration state plus the step counter."""
+        size = mujoco.mj_stateSize(self.model, self._state_spec)
+        buf = np.empty(size)
+        mujoco.mj_getState(self.model, self.data, buf, self._state_spec)
+        return np.concatenate([buf, [float(self._step_count)]])
+
+    def restore(self, snap: np.ndarray) -> None:
+        """Return to a snapshot taken by :meth:`snapshot`."""
+        mujoco.mj_setState(self.model, self.data, snap[:-1], self._state_spec)
+        self._after_reset(round(snap[-1]))
+
+    def schedule_push(self, push: Push | None) -> None:
+        """Apply ``push`` during [start, start + duration), aligned to physics steps."""
+        self._push = push
+        if push is None:
+            return
+        dt = self.timestep
+        start = round(push.start / dt)
+        self._push_steps = (start, start + round(push.duration / dt))
+        self._push_point = np.asarray(push.point, dtype=float)
+
+    # --- stepping ---------------------------------------------------------------------------
+    def _ensure_fresh(self) -> None:
+        if not self._fresh:
+            mujoco.mj_step1(self.model, self.data)
+            self._fresh = True
+
+    def _set_push_force(self, active: bool) -> None:
+        xfrc = self.data.xfrc_applied[self._torso]
+        if not active or self._push is None:
+            xfrc[:] = 0.0
+            return
+        d = self.data
+        rot = d.xmat[self._torso].reshape(3, 3)
+        point = d.xpos[self._torso] + rot @ self._push_point
+        com = d.xipos[self._torso]
+        xfrc[0:3] = self._push.force
+        xfrc[3:6] = np.cross(point - com, self._push.force)
+
+    def step(self, torques: np.ndarray, n: int) -> None:
+        """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
+        m, d = self.model, self.data
+        np.clip(torques, -self._torque_limits, self._torque_limits, out=d.ctrl)
+        remaining = n
+        while remaining > 0:
+            k = self._step_count
+            if self._push is not None:
+                s0, s1 = self._push_steps
+                active = s0 <= k < s1
+                # Run up to the next push boundary at most.
+                bound = s1 if active else (s0 if k < s0 else k + remaining)
+                chunk = max(1, min(remaining, bound - k))
+                self._set_push_force(active)
+            else:
+                chunk = remaining
+            if self._fresh:
+                mujoco.mj_step2(m, d)
+                self._fresh = False
+                if chunk > 1:
+                    mujoco.mj_step(m, d, chunk - 1)
+            else:
+                mujoco.mj_step(m, d, chunk)
+            self._step_count += chunk
+            remaining -= chunk
+        self._read_contacts()
+
+    def _read_contacts(self) -> None:
+        """Per-foot normal force and CoP from the constraint forces of the last step."""
+        m, d = self.model, self.data
+        f6 = np.zeros(6)
+        acc = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
+        other = False
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if self._floor not in (g1, g2):
+                continue
+            g = g2 if g1 == self._floor else g1
+            mujoco.mj_contactForce(m, d, i, f6)
+            fn = float(f6[0])
+            for s in rb.SIDES:
+                if g in self._foot_geoms[s]:
+                    acc[s][0] += fn
+                    acc[s][1] = acc[s][1] + fn * c.pos
+                    break
+            else:
+                other = True
+        for s in rb.SIDES:
+            fn, moment = acc[s]
+            self._contact[s] = (fn, moment / fn if fn > 1e-9 else np.zeros(3))
+        self._other_contact = other
+
+    # --- reading ----------------------------------------------------------------------------
+    def state(self) -> RobotState:
+        """The robot's state at the current time (runs ``mj_step1`` if needed)."""
+        self._ensure_fresh()
+        m, d = self.model, self.data
+        mujoco.mj_subtreeVel(m, d)
+        t = self.time
+        com = d.subtree_com[self._torso].copy()
+        com_vel = d.subtree_linvel[self._torso].copy()
+        angmom = d.subtree_angmom[self._torso].copy()
+        if self._prev is not None and t > self._prev[0]:
+            dt = t - self._prev[0]
+            self._acc = ((com_vel - self._prev[1]) / dt, (angmom - self._prev[2]) / dt)
+        self._prev = (t, com_vel, angmom)
+        base_rot = d.xmat[self._torso].reshape(3, 3).copy()
+        vel6 = np.zeros(6)
+        feet = {}
+        for s in rb.SIDES:
+            sid = self._sole[s]
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
+            fn, cop = self._contact[s]
+            pos = d.site_xpos[sid].copy()
+            feet[s] = FootState(
+                pos=pos,
+                rot=d.site_xmat[sid].reshape(3, 3).copy(),
+                lin_vel=vel6[3:6].copy(),
+                ang_vel=vel6[0:3].copy(),
+                normal_force=fn,
+                cop=cop if fn > 0 else pos.copy(),
+            )
+        return RobotState(
+            time=t,
+            com=com,
+            com_vel=com_vel,
+            com_acc=self._acc[0].copy(),
+            angmom=angmom,
+            angmom_rate=self._acc[1].copy(),
+            base_pos=d.qpos[0:3].copy(),
+            base_rot=base_rot,
+            base_lin_vel=d.qvel[0:3].copy(),
+            base_ang_vel=base_rot @ d.qvel[3:6],
+            q=d.qpos[self._qadr].copy(),
+            qd=d.qvel[self._vadr].copy(),
+            feet=feet,
+            other_contact=self._other_contact,
+        )
+
+    def dynamics(self) -> Dynamics:
+        """Mass matrix, bias forces and sole Jacobians at the current state."""
+        self._ensure_fresh()
+        m, d = self.model, self.data
+        nv = self._nv
+        mass = np.zeros((nv, nv))
+        mujoco.mj_fullM(m, d, mass)
+        jac: dict[str, np.ndarray] = {}
+        jdv: dict[str, np.ndarray] = {}
+        for s in rb.SIDES:
+            point = d.site_xpos[self._sole[s]]
+            body = self._foot_body[s]
+            j = np.zeros((6, nv))
+            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, body)
+            jd = np.zeros((6, nv))
+            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, body)
+            jac[s] = j
+            jdv[s] = jd @ d.qvel
+        return Dynamics(
+            mass_matrix=mass,
+            bias=d.qfrc_bias - d.qfrc_passive,
+            foot_jac=jac,
+            foot_jacdot_v=jdv,
+            total_mass=self._total_mass,
+        )
+
+    def applied_torques(self) -> np.ndarray:
+        """Actuator forces of the last physics step, N·m."""
+        return self.data.actuator_force.copy()
+
+    def external_force(self) -> np.ndarray:
+        """Sum of applied Cartesian forces on all bodies in the last step, N."""
+        return self.data.xfrc_applied[:, 0:3].sum(axis=0)
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warnings raised so far, by name."""
+        counts = np.array([self.data.warning[i].number for i in range(len(_WARNING_NAMES))])
+        return {n: int(c) for n, c in zip(_WARNING_NAMES, counts, strict=True) if c > 0}
+
+    # --- pictures ---------------------------------------------------------------------------
+    def render(
+        self, *, width: int, height: int, markers: list[dict[str, object]], camera: dict[str, float]
+    ) -> np.ndarray:
+        """Render the robot now from a free camera, with marker spheres and arrows added."""
+        self._ensure_fresh()
+        if self._renderer is None or (self._renderer.width, self._renderer.height) != (width, height):
+            self.close()
+            self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+        r = self._renderer
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.lookat[:] = camera["lookat"]
+        cam.distance = camera["distance"]
+        cam.azimuth = camera["azimuth"]
+        cam.elevation = camera["elevation"]
+        r.update_scene(self.data, camera=cam)
+        scn = r.scene
+        for mk in markers:
+            if scn.ngeom >= scn.maxgeom:
+                break
+            g = scn.geoms[scn.ngeom]
+            rgba = np.asarray(mk["rgba"], dtype=np.float32)
+            if mk["kind"] == "arrow":
+                mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+                mujoco.mjv_connector(
+                    g, mujoco.mjtGeom.mjGEOM_ARROW, float(mk["width"]),  # type: ignore[arg-type]
+                    np.asarray(mk["from"], dtype=float), np.asarray(mk["to"], dtype=float),
+                )
+            else:
+                size = np.asarray(mk["size"], dtype=float)
+                kind = mujoco.mjtGeom.mjGEOM_CYLINDER if mk["kind"] == "disc" else mujoco.mjtGeom.mjGEOM_SPHERE
+                mujoco.mjv_initGeom(g, kind, size, np.asarray(mk["pos"], dtype=float), np.eye(3).ravel(), rgba)
+            scn.ngeom += 1
+        return r.render().copy()
+
+    def close(self) -> None:
+        """Release the renderer (the model and data are freed with the object)."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,92 @@
+"""The balance law of a support foot: which wrench the floor should apply.
+
+1. Centre of pressure from the LIPM capture point ξ: ``p = c + β (ξ − c)`` about a target c
+   (the sole centre), clamped to the foot *first* (the CoP can only lie under the sole).
+   With ``ξ̇ = ω (ξ − p)``: β = 0 holds the CoP at c and lets ξ diverge; β = 1 holds ξ still;
+   β > 1 drives ξ to c at the rate ``ω (β − 1)`` (the DCM law).
+2. Normal force from a PD on the CoM height.
+3. Horizontal force chosen so that the moment about the CoM equals a torso-orientation PD
+   (zero moment gives the LIPM force ``m ω² (c − p)``), capped by friction.
+4. Yaw moment from a heading PD, capped by a torsional-friction estimate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushrec import lipm
+from pushrec.backends.base import RobotState
+from pushrec.config import BalanceConfig
+from pushrec.controllers.kinematics import clamp_to_foot, rotvec, rot_z
+
+
+def dcm_cop(
+    state: RobotState,
+    *,
+    support: str,
+    target_xy: np.ndarray,
+    gain: float,
+    foot_half: np.ndarray,
+    margin: float,
+    gravity: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """CoP ``p = target + gain·(ξ − target)``, clamped to the support sole.
+
+    Returns:
+        (cop_xy, capture_point_xy), world frame, m.
+    """
+    foot = state.feet[support]
+    height = max(float(state.com[2] - foot.pos[2]), 0.1)
+    xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, gravity)
+    cop = target_xy + gain * (xi - target_xy)
+    return clamp_to_foot(cop, foot.pos, foot.rot, foot_half - margin), xi
+
+
+def ground_wrench(
+    state: RobotState,
+    *,
+    support: str,
+    cop_xy: np.ndarray,
+    com_height: float,
+    yaw: float,
+    gains: BalanceConfig,
+    mass: float,
+    gravity: float,
+) -> np.ndarray:
+    """The wrench (force, moment about the support sole centre) the floor should apply.
+
+    Args:
+        state: robot state.
+        support: side of the support foot.
+        cop_xy: desired centre of pressure (already inside the sole), world, m.
+        com_height: desired CoM height above the support sole, m.
+        yaw: desired torso heading, rad.
+        gains: balance gains.
+        mass: total mass, kg.
+        gravity: m/s².
+    """
+    foot = state.feet[support]
+    weight = mass * gravity
+    h = float(state.com[2] - foot.pos[2])
+    zdd = gains.height_kp * (com_height - h) - gains.height_kd * float(state.com_vel[2])
+    fz = float(np.clip(mass * (gravity + zdd), gains.min_normal_force * weight, gains.max_normal_force * weight))
+    # Orientation PD as a desired rate of angular momentum about the CoM.
+    err = rotvec(rot_z(yaw) @ state.base_rot.T)
+    ldot = gains.orient_kp * err - gains.orient_kd * state.base_ang_vel
+    dx, dy = cop_xy[0] - state.com[0], cop_xy[1] - state.com[1]
+    hc = max(h, 0.1)
+    fx = -(ldot[1] + dx * fz) / hc
+    fy = (ldot[0] - dy * fz) / hc
+    fxy = np.array([fx, fy])
+    cap = gains.friction * fz
+    norm = float(np.hypot(fx, fy))
+    if norm > cap:
+        fxy *= cap / norm
+    yaw_err = float(err[2])
+    mz = gains.yaw_kp * yaw_err - gains.yaw_kd * float(state.base_ang_vel[2])
+    mz_cap = gains.friction * fz * gains.yaw_friction_radius
+    mz = float(np.clip(mz, -mz_cap, mz_cap))
+    force = np.array([fxy[0], fxy[1], fz])
+    arm = np.array([cop_xy[0] - foot.pos[0], cop_xy[1] - foot.pos[1], 0.0])
+    moment = np.cross(arm, force) + np.array([0.0, 0.0, mz])
+    return np.concatenate([force, moment])

@@ -1,0 +1,139 @@
+"""Kinematic helpers shared by the controllers: rotations, the robot's own forward kinematics
+and leg inverse kinematics (from the robot description, no simulator), and foot geometry.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushrec import robot as rb
+
+
+def rot_axis(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarray:
+    """Rotation matrix about a unit axis (Rodrigues)."""
+    a = np.asarray(axis, dtype=float)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """Rotation about the vertical axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rotvec(rot: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis × angle, rad) of a rotation matrix."""
+    cos = np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0)
+    angle = float(np.arccos(cos))
+    w = np.array([rot[2, 1] - rot[1, 2], rot[0, 2] - rot[2, 0], rot[1, 0] - rot[0, 1]])
+    if angle < 1e-6:
+        return 0.5 * w
+    return angle / (2.0 * np.sin(angle)) * w
+
+
+def yaw_of(rot: np.ndarray) -> float:
+    """Heading (rad) of a frame's x axis projected on the floor."""
+    return float(np.arctan2(rot[1, 0], rot[0, 0]))
+
+
+def quat_from_rot(rot: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    w = np.sqrt(max(0.0, 1.0 + np.trace(rot))) / 2.0
+    if w > 1e-6:
+        return np.array(
+            [w, (rot[2, 1] - rot[1, 2]) / (4 * w), (rot[0, 2] - rot[2, 0]) / (4 * w), (rot[1, 0] - rot[0, 1]) / (4 * w)]
+        )
+    v = rotvec(rot)
+    ang = np.linalg.norm(v)
+    return np.concatenate([[np.cos(ang / 2)], np.sin(ang / 2) * v / ang])
+
+
+class Kinematics:
+    """Forward kinematics, CoM and leg IK of a robot description (torso frame based).
+
+    Args:
+        desc: the robot description.
+    """
+
+    def __init__(self, desc: rb.RobotDescription) -> None:
+        self.desc = desc
+        self.links = desc.links
+        self.mass = sum(lk.mass for lk in desc.links)
+        names = rb.joint_names()
+        self._qi = {lk.name: names.index(lk.joint) for lk in desc.links if lk.joint}
+        cfg = desc.cfg
+        self.foot_half = np.array([cfg.foot_length / 2, cfg.foot_width / 2])
+        self.hip_offset = {s: np.array([0.0, (1 if s == "left" else -1) * cfg.hip_width / 2, 0.0]) for s in rb.SIDES}
+        self.leg_length = cfg.leg_length
+
+    def frames(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Each link's frame (position, rotation) in the torso frame."""
+        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for lk in self.links:
+            if lk.parent is None:
+                out[lk.name] = (np.zeros(3), np.eye(3))
+                continue
+            pp, pr = out[lk.parent]
+            pos = pp + pr @ np.asarray(lk.pos)
+            rot = pr @ rot_axis(lk.axis, float(q[self._qi[lk.name]])) if lk.joint else pr
+            out[lk.name] = (pos, rot)
+        return out
+
+    def com(self, q: np.ndarray) -> np.ndarray:
+        """Whole-body CoM in the torso frame."""
+        fr = self.frames(q)
+        acc = np.zeros(3)
+        for lk in self.links:
+            p, r = fr[lk.name]
+            acc += lk.mass * (p + r @ np.asarray(lk.com))
+        return acc / self.mass
+
+    def sole(self, q: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """Sole centre position and foot rotation in the torso frame."""
+        p, r = self.frames(q)[rb.foot_body(side)]
+        return p + r @ np.array([0.0, 0.0, -self.desc.cfg.ankle_height]), r
+
+    def leg_ik(
+        self,
+        side: str,
+        pos: np.ndarray,
+        rot: np.ndarray,
+        q: np.ndarray,
+        *,
+        iterations: int = 50,
+        tol: float = 1e-10,
+    ) -> np.ndarray:
+        """Joint angles that put a sole at ``pos``/``rot`` (torso frame), by Newton's method.
+
+        Returns a copy of ``q`` with that leg's six joints changed.
+
+        Raises:
+            ValueError: if the pose is out of reach.
+        """
+        q = q.copy()
+        idx = [rb.joint_names().index(f"{side}_{j}") for j in rb.JOINT_TYPES]
+        eps = 1e-6
+        for _ in range(iterations):
+            p, r = self.sole(q, side)
+            err = np.concatenate([pos - p, rotvec(rot @ r.T)])
+            if float(err @ err) < tol:
+                return q
+            jac = np.zeros((6, 6))
+            for k, i in enumerate(idx):
+                dq = q.copy()
+                dq[i] += eps
+                p2, r2 = self.sole(dq, side)
+                jac[:, k] = np.concatenate([(p2 - p) / eps, rotvec(r2 @ r.T) / eps])
+            q[idx] += np.linalg.lstsq(jac, err, rcond=1e-8)[0]
+        raise ValueError(f"{side} sole pose {pos} is out of reach (residual {np.linalg.norm(err):.3g})")
+
+
+def clamp_to_foot(point_xy: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
+    yaw = yaw_of(sole_rot)
+    c, s = np.cos(yaw), np.sin(yaw)
+    d = point_xy - sole_pos[:2]
+    local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+    local = np.clip(local, -half, half)
+    return sole_pos[:2] + np.array([c * local[0] - s * local[1], s * local[0] + c * local[1]])

@@ -1,0 +1,185 @@
+"""Stepping Control System π_step (paper §II, assumption A1).
+
+Before the decision event it balances on the support foot (capture-point CoP law) with the
+free foot held raised. The decision event is the first control tick at which the horizontal
+CoM speed exceeds ``trigger_speed``: a state the robot senses, not knowledge of the push. From
+then on it swings the free foot along a minimum-jerk path to the location the Desired Step
+Location Calculator returns, re-querying it while the calculator accepts queries, and reports
+touchdown once the swing sole carries ``touchdown_force``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushrec import lipm
+from pushrec.backends.base import Dynamics, RobotState
+from pushrec.config import ControllerConfig
+from pushrec.controllers.balance import dcm_cop
+from pushrec.controllers.kinematics import Kinematics
+from pushrec.controllers.swing import SwingTrajectory, foot_task_acc
+from pushrec.controllers.wholebody import reachable_com_height, single_support
+from pushrec.step_location import StepLocationCalculator, StepQuery
+
+
+class SteppingControlSystem:
+    """Balance, then one capture step with the free foot.
+
+    Args:
+        cfg: controller config.
+        kin: the robot's kinematics (foot size, hip positions, leg length).
+        calculator: the Desired Step Location Calculator.
+        support: side of the support foot.
+        hold: (3,) where the free sole is held before the decision event, world, m.
+        yaw: heading the torso and feet keep, rad.
+    """
+
+    def __init__(
+        self,
+        cfg: ControllerConfig,
+        kin: Kinematics,
+        calculator: StepLocationCalculator,
+        *,
+        support: str,
+        hold: np.ndarray,
+        yaw: float = 0.0,
+    ) -> None:
+        self.cfg = cfg
+        self.kin = kin
+        self.calculator = calculator
+        self.support = support
+        self.free = "left" if support == "right" else "right"
+        self.hold = np.asarray(hold, dtype=float).copy()
+        self.yaw = yaw
+        self.phase = "balance"
+        self.swing: SwingTrajectory | None = None
+        self.decision_time: float | None = None
+        self.first_query: StepQuery | None = None
+        self.query: StepQuery | None = None
+        self.touchdown_time: float | None = None
+        self.cop = np.zeros(2)
+        self._beta = 0.0
+
+    @property
+    def planned_touchdown(self) -> float:
+        """Planned touchdown time, s (inf before the decision event)."""
+        if self.swing is None:
+            return float("inf")
+        return self.swing.contact_time
+
+    @property
+    def touched_down(self) -> bool:
+        """Whether the swing foot has landed."""
+        return self.touchdown_time is not None
+
+    def _ask(self, state: RobotState, first: bool, contact_time: float) -> None:
+        ttd = contact_time - state.time
+        if not self.calculator.accepts_query(first=first, time_to_touchdown=ttd):
+            return
+        self._beta = self._steering_gain(state, ttd)
+        decision = self.calculator.decision_state(
+            state, support=self.support, cop=self._cop(state, self._beta), time_to_touchdown=ttd
+        )
+        self.query = self.calculator(decision)
+        if first:
+            self.first_query = self.query
+
+    def _steering_gain(self, state: RobotState, ttd: float) -> float:
+        """β that sends the LIPM capture point to ``step_distance`` from the support sole at
+        touchdown: with ``p = c + β(ξ − c)``, ``ξ(t_td) − c = (ξ − c)(β + (1 − β) e^{ωτ})``."""
+        st = self.cfg.stepping
+        lo, hi = st.swing_cop_gain_range
+        foot = state.feet[self.support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
+        r = float(np.linalg.norm(xi - foot.pos[:2]))
+        growth = float(np.exp(lipm.omega(height, self.cfg.gravity) * max(ttd, 0.0)))
+        if growth - 1.0 < 1e-3 or r < 1e-4:
+            return hi
+        return float(np.clip((growth - st.step_distance / r) / (growth - 1.0), lo, hi))
+
+    def _cop(self, state: RobotState, gain: float) -> np.ndarray:
+        support = state.feet[self.support]
+        cop, _ = dcm_cop(
+            state,
+            support=self.support,
+            target_xy=support.pos[:2],
+            gain=gain,
+            foot_half=self.kin.foot_half,
+            margin=self.cfg.balance.cop_margin,
+            gravity=self.cfg.gravity,
+        )
+        return cop
+
+    def _trajectory(
+        self, t: float, start: np.ndarray, target: np.ndarray, keep: tuple[np.ndarray, np.ndarray]
+    ) -> SwingTrajectory:
+        sw = self.cfg.swing
+        return SwingTrajectory(
+            t0=t,
+            start=start,
+            target_xy=target,
+            duration=sw.duration,
+            clearance=sw.clearance,
+            depth=sw.depth,
+            rise_fraction=sw.rise_fraction,
+            travel_fraction=sw.travel_fraction,
+            keep_out=keep,
+            crossing_distance=sw.crossing_distance,
+            crossing_x_fraction=sw.crossing_x_fraction,
+        )
+
+    def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
+        """Joint torques for this control tick."""
+        cfg, st = self.cfg, self.cfg.stepping
+        support = state.feet[self.support]
+        free = state.feet[self.free]
+        t = state.time
+        if self.phase == "balance" and float(np.linalg.norm(state.com_vel[:2])) > st.trigger_speed:
+            self.phase = "swing"
+            self.decision_time = t
+            sw = cfg.swing
+            keep = (support.pos[:2], 2 * self.kin.foot_half + sw.foot_clearance)
+            self.swing = self._trajectory(t, free.pos, free.pos[:2], keep)
+            self._ask(state, first=True, contact_time=self.swing.contact_time)
+            assert self.query is not None
+            self.swing = self._trajectory(t, free.pos, self.query.desired, keep)
+        if self.phase == "balance":
+
+            gain, height = st.balance_cop_gain, st.com_height
+            pos, vel, acc = self.hold, np.zeros(3), np.zeros(3)
+        else:
+            assert self.swing is not None and self.query is not None
+            self._ask(state, first=False, contact_time=self.swing.contact_time)
+            self.swing.retarget(t, self.query.desired)
+            gain = self._beta
+            height = reachable_com_height(
+                state,
+                side=self.free,
+                foot_xy=self.query.desired,
+                nominal=st.com_height,
+                kin=self.kin,
+                reach=cfg.balance.reach,
+            )
+            pos, vel, acc = self.swing(t)
+            sw = cfg.swing
+            if (
+                self.touchdown_time is None
+                and free.normal_force > sw.touchdown_force
+                and t - (self.decision_time or t) >= sw.min_touchdown_fraction * sw.duration
+            ):
+                self.touchdown_time = t
+        cop = self._cop(state, gain)
+        self.cop = cop
+        free_acc = foot_task_acc(free, pos=pos, vel=vel, acc=acc, yaw=self.yaw, gains=st.foot)
+        return single_support(
+            state,
+            dyn,
+            support=self.support,
+            cop_xy=cop,
+            com_height=height,
+            yaw=self.yaw,
+            free_acc=free_acc,
+            gains=cfg.balance,
+            gravity=cfg.gravity,
+        )

@@ -1,0 +1,117 @@
+"""Whole-body inverse dynamics for single support: joint torques from a desired ground wrench.
+
+The support foot is held still (a contact constraint), the wrench the floor applies to it is
+chosen by the balance law (:mod:`pushrec.controllers.balance`), and the free foot follows a
+desired acceleration. With ``M v̇ + h = Sᵀτ + J_cᵀλ`` the unknown accelerations v̇ solve
+
+- the floating-base rows: ``M_b v̇ = J_c,bᵀ λ − h_b`` (Newton–Euler of the whole robot),
+- the contact rows: ``J_c v̇ = −J̇_c v − k_c J_c v`` (the support foot stays put),
+- the free-foot rows: ``J_f v̇ = a_f − J̇_f v``,
+
+and the joint torques follow from the actuated rows: ``τ = M_a v̇ + h_a − J_c,aᵀ λ``.
+The system is solved with a small Tikhonov term so that a straight leg stays finite.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushrec.backends.base import N_BASE, Dynamics, RobotState
+from pushrec.config import BalanceConfig
+from pushrec.controllers.balance import ground_wrench
+from pushrec.controllers.kinematics import Kinematics
+
+
+def support_torques(
+    dyn: Dynamics,
+    *,
+    support: str,
+    wrench: np.ndarray,
+    support_vel: np.ndarray,
+    free: str,
+    free_acc: np.ndarray,
+    contact_damping: float,
+    regularization: float,
+) -> np.ndarray:
+    """Joint torques (12,) that realise ``wrench`` on the support foot.
+
+    Args:
+        dyn: equations of motion now.
+        support: side of the support foot.
+        wrench: (6,) force then moment about the support sole centre, world frame (N, N·m).
+        support_vel: (6,) current velocity of the support sole (linear, angular), for damping.
+        free: side of the free (swing or trailing) foot.
+        free_acc: (6,) desired linear and angular acceleration of the free sole, world.
+        contact_damping: 1/s, gain that removes residual support-foot velocity.
+        regularization: Tikhonov weight on v̇ (dimensionless, relative).
+    """
+    m = dyn.mass_matrix
+    jc = dyn.foot_jac[support]
+    jf = dyn.foot_jac[free]
+    nv = m.shape[0]
+    a = np.empty((18, nv))
+    b = np.empty(18)
+    a[0:N_BASE] = m[0:N_BASE]
+    b[0:N_BASE] = jc[:, 0:N_BASE].T @ wrench - dyn.bias[0:N_BASE]
+    a[6:12] = jc
+    b[6:12] = -dyn.foot_jacdot_v[support] - contact_damping * support_vel
+    a[12:18] = jf
+    b[12:18] = free_acc - dyn.foot_jacdot_v[free]
+    # Scale the base rows to unit size so the regularisation weighs all rows alike.
+    scale = 1.0 / max(float(np.abs(m[0:N_BASE]).max()), 1e-9)
+    a[0:N_BASE] *= scale
+    b[0:N_BASE] *= scale
+    lhs = a.T @ a
+    lhs[np.diag_indices(nv)] += regularization**2
+    vdot = np.linalg.solve(lhs, a.T @ b)
+    return m[N_BASE:] @ vdot + dyn.bias[N_BASE:] - jc[:, N_BASE:].T @ wrench
+
+
+def reachable_com_height(
+    state: RobotState, *, side: str, foot_xy: np.ndarray, nominal: float, kin: Kinematics, reach: float
+) -> float:
+    """CoM height above the floor that lets leg ``side`` reach ``foot_xy`` (≤ ``nominal``), m.
+
+    The hip may be at most ``reach · leg_length`` from the sole; the CoM keeps its current
+    height above the hip.
+    """
+    hip = state.base_pos + state.base_rot @ kin.hip_offset[side]
+    d2 = float(np.sum((foot_xy - hip[:2]) ** 2))
+    hip_max = np.sqrt(max((reach * kin.leg_length) ** 2 - d2, 0.0))
+    return float(min(nominal, hip_max + (state.com[2] - hip[2])))
+
+
+def single_support(
+    state: RobotState,
+    dyn: Dynamics,
+    *,
+    support: str,
+    cop_xy: np.ndarray,
+    com_height: float,
+    yaw: float,
+    free_acc: np.ndarray,
+    gains: BalanceConfig,
+    gravity: float,
+) -> np.ndarray:
+    """Balance law + inverse dynamics: the joint torques of one control tick."""
+    wrench = ground_wrench(
+        state,
+        support=support,
+        cop_xy=cop_xy,
+        com_height=com_height,
+        yaw=yaw,
+        gains=gains,
+        mass=dyn.total_mass,
+        gravity=gravity,
+    )
+    foot = state.feet[support]
+    return support_torques(
+        dyn,
+        support=support,
+        wrench=wrench,
+        support_vel=np.concatenate([foot.lin_vel, foot.ang_vel]),
+        free="left" if support == "right" else "right",
+        free_acc=free_acc,
+        contact_damping=gains.contact_damping,
+        regularization=gains.regularization,
+    )

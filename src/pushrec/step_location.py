@@ -1,0 +1,132 @@
+"""Desired Step Location Calculator: the LIPM capture point plus a learned or fixed offset.
+
+The Stepping Control System queries it at the decision event and, in ``continuous`` mode, at
+every control tick of the swing until ``freeze`` seconds before the planned touchdown. With
+``predict: touchdown`` the LIPM point is propagated to the planned touchdown time under the
+current support CoP (``ξ(t_td) = p + (ξ − p)·e^{ω (t_td − t)}``): a model prediction, not a look
+into the simulator's future.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pushrec import lipm
+from pushrec.backends.base import RobotState
+from pushrec.learners.base import Learner
+
+
+@dataclass(frozen=True)
+class DecisionState:
+    """What the calculator (and a learner) knows when it is queried. World frame, SI units."""
+
+    time: float  # s
+    com: np.ndarray  # (3,)
+    com_vel: np.ndarray  # (3,)
+    support_pos: np.ndarray  # (3,) support sole centre
+    support_yaw: float  # rad
+    cop: np.ndarray  # (2,) support CoP the prediction assumes
+    time_to_touchdown: float  # s, planned
+    lipm_point: np.ndarray  # (2,) LIPM capture point (predicted to touchdown if configured)
+
+    @property
+    def com_velocity_angle(self) -> float:
+        """Angle of the horizontal CoM velocity from the forward axis, degrees in (−180, 180]."""
+        return float(np.degrees(np.arctan2(self.com_vel[1], self.com_vel[0])))
+
+    @property
+    def com_distance(self) -> float:
+        """Horizontal distance of the CoM from the support sole centre, m."""
+        return float(np.linalg.norm(self.com[:2] - self.support_pos[:2]))
+
+    @property
+    def lipm_point_rel(self) -> np.ndarray:
+        """LIPM capture point relative to the support sole centre, m."""
+        return self.lipm_point - self.support_pos[:2]
+
+
+@dataclass(frozen=True)
+class StepQuery:
+    """One answer of the calculator."""
+
+    decision: DecisionState
+    offset: np.ndarray  # (2,) m
+    desired: np.ndarray  # (2,) desired step location, world, m
+
+
+class StepLocationCalculator:
+    """LIPM capture point + offset.
+
+    Args:
+        learner: source of the offset (``None`` with ``fixed_offset`` set).
+        fixed_offset: a constant offset (dx, dy), m, for grid sweeps; overrides the learner.
+        query: ``once`` (at the decision event) or ``continuous`` (every tick until frozen).
+        predict: ``none`` (instantaneous capture point) or ``touchdown`` (propagated).
+        freeze: s before the planned touchdown after which the answer no longer changes.
+        gravity: m/s².
+    """
+
+    QUERY_MODES = ("once", "continuous")
+    PREDICT_MODES = ("none", "touchdown")
+
+    def __init__(
+        self,
+        *,
+        learner: Learner | None,
+        fixed_offset: np.ndarray | None,
+        query: str,
+        predict: str,
+        freeze: float,
+        gravity: float,
+    ) -> None:
+        if query not in self.QUERY_MODES:
+            raise ValueError(f"step.query={query!r}; expected one of {self.QUERY_MODES}")
+        if predict not in self.PREDICT_MODES:
+            raise ValueError(f"step.predict={predict!r}; expected one of {self.PREDICT_MODES}")
+        if learner is None and fixed_offset is None:
+            raise ValueError("give a learner or a fixed offset")
+        self.learner = learner
+        self.fixed_offset = None if fixed_offset is None else np.asarray(fixed_offset, dtype=float)
+        self.query_mode = query
+        self.predict = predict
+        self.freeze = freeze
+        self.gravity = gravity
+
+    def accepts_query(self, *, first: bool, time_to_touchdown: float) -> bool:
+        """Whether the Stepping Control System should (re)query now."""
+        if first:
+            return True
+        return self.query_mode == "continuous" and time_to_touchdown > self.freeze
+
+    def decision_state(
+        self, state: RobotState, *, support: str, cop: np.ndarray, time_to_touchdown: float
+    ) -> DecisionState:
+        """The state a query sees, with its LIPM capture point."""
+        foot = state.feet[support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.gravity)
+        if self.predict == "touchdown":
+            w = lipm.omega(height, self.gravity)
+            xi = cop + (xi - cop) * np.exp(w * max(time_to_touchdown, 0.0))
+        rot = foot.rot
+        return DecisionState(
+            time=state.time,
+            com=state.com.copy(),
+            com_vel=state.com_vel.copy(),
+            support_pos=foot.pos.copy(),
+            support_yaw=float(np.arctan2(rot[1, 0], rot[0, 0])),
+            cop=np.asarray(cop, dtype=float).copy(),
+            time_to_touchdown=time_to_touchdown,
+            lipm_point=xi,
+        )
+
+    def __call__(self, decision: DecisionState) -> StepQuery:
+        """The desired step location for a decision state."""
+        if self.fixed_offset is not None:
+            off = self.fixed_offset.copy()
+        else:
+            assert self.learner is not None
+            off = np.asarray(self.learner.offset(decision), dtype=float)
+        return StepQuery(decision=decision, offset=off, desired=decision.lipm_point + off)

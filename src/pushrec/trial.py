@@ -1,0 +1,314 @@
+"""One push-recovery trial: start, push, decision, capture step, stopping stance, outcome.
+
+A :class:`Simulation` holds one backend with the robot settled in its initial Stopped State
+(balancing on the right foot, the left foot raised); every trial restores that saved state, so
+trials are independent and deterministic. :func:`run_trial` is a pure function of a
+:class:`TrialSpec` and the config: it returns a :class:`TrialResult` and never raises for a
+numerical failure (the outcome is then ``error`` with the message).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import traceback
+from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from pushrec import lipm
+from pushrec import robot as rb
+from pushrec.backends.base import Backend, Push, RobotState
+from pushrec.config import ControllerConfig, RobotConfig
+from pushrec.controllers.kinematics import Kinematics
+from pushrec.controllers.posture import single_leg_posture
+from pushrec.controllers.stepping import SteppingControlSystem
+from pushrec.controllers.stopping import StoppingControlSystem
+from pushrec.step_location import DecisionState, StepLocationCalculator
+
+OUTCOMES = ("stopped", "fell", "stepped", "timeout", "error")
+Observer = Callable[[RobotState, "np.ndarray | None"], None]
+SUPPORT, FREE = "right", "left"
+
+
+@dataclass(frozen=True)
+class PushSpec:
+    """A push on the torso: ``force`` N for ``duration`` s, horizontal, ``angle_deg`` from the
+    forward axis counter-clockwise seen from above (90° pushes the robot to its left), applied
+    at ``point`` (torso frame, relative to the torso CoM, m)."""
+
+    force: float
+    angle_deg: float
+    duration: float
+    point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def vector(self) -> np.ndarray:
+        """The force as a world vector, N."""
+        a = np.radians(self.angle_deg)
+        return self.force * np.array([np.cos(a), np.sin(a), 0.0])
+
+    @property
+    def impulse(self) -> float:
+        """Impulse, N·s."""
+        return self.force * self.duration
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything that distinguishes one trial from another under one config."""
+
+    push: PushSpec
+    offset: tuple[float, float] | None = None  # fixed step offset (m); None: the learner's
+    record: bool = False  # keep the time series
+
+
+@dataclass
+class TrialResult:
+    """What a trial produced. Plain data: it pickles and flattens to a table row."""
+
+    outcome: str
+    message: str = ""
+    stopping_error: float = float("nan")  # J/kg, min of Eq. 1 over the stopping stance
+    decision: DecisionState | None = None  # the state of the query that fixed the step
+    decision_time: float = float("nan")  # s, decision event
+    lipm_capture_point: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    offset: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    desired_step: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    actual_step: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
+    touchdown_time: float = float("nan")
+    touchdown_com: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    touchdown_com_vel: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    top_of_stance_time: float = float("nan")
+    top_of_stance_com: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    top_of_stance_com_vel: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    final_com_vel: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    end_time: float = float("nan")
+    timeseries: dict[str, np.ndarray] | None = None
+
+    @property
+    def capture_step_duration(self) -> float:
+        """Decision event to touchdown, s."""
+        return self.touchdown_time - self.decision_time
+
+    @property
+    def stopping_duration(self) -> float:
+        """Touchdown to the end of the trial, s."""
+        return self.end_time - self.touchdown_time
+
+    def summary(self) -> dict[str, Any]:
+        """Headline numbers as JSON-ready values (world frame, m, m/s, J/kg)."""
+        def vec(v: np.ndarray) -> list[float] | None:
+            return None if not np.all(np.isfinite(v)) else [float(x) for x in v]
+
+        def num(x: float) -> float | None:
+            return float(x) if np.isfinite(x) else None
+
+        return {
+            "outcome": self.outcome,
+            "message": self.message,
+            "stopping_error": num(self.stopping_error),
+            "lipm_capture_point": vec(self.lipm_capture_point),
+            "offset": vec(self.offset),
+            "desired_step": vec(self.desired_step),
+            "actual_step": vec(self.actual_step),
+            "decision_com_velocity": vec(self.decision.com_vel) if self.decision else None,
+            "decision_time": num(self.decision_time),
+            "touchdown_time": num(self.touchdown_time),
+            "top_of_stance_time": num(self.top_of_stance_time),
+            "final_com_velocity": vec(self.final_com_vel),
+            "end_time": num(self.end_time),
+        }
+
+
+class Simulation:
+    """A backend with the robot settled in its initial state, ready for trials.
+
+    Args:
+        cfg: the composed config (``robot``, ``backend``, ``controller``, ``trial``,
+            ``stopped``, ``step``, ``learner``).
+    """
+
+    def __init__(self, cfg: DictConfig) -> None:
+        self.cfg = cfg
+        robot_cfg = OmegaConf.to_object(cfg.robot)
+        assert isinstance(robot_cfg, RobotConfig)
+        self.desc = rb.describe(robot_cfg)
+        ctrl = OmegaConf.to_object(cfg.controller)
+        assert isinstance(ctrl, ControllerConfig)
+        self.ctrl = ctrl
+        self.kin = Kinematics(self.desc)
+        self.backend: Backend = instantiate(cfg.backend, robot=self.desc)
+        dt = self.backend.timestep
+        self.decimation = round(1.0 / (ctrl.control_hz * dt))
+        if self.decimation < 1 or abs(self.decimation * dt * ctrl.control_hz - 1.0) > 1e-6:
+            raise ValueError(
+                f"controller.control_hz={ctrl.control_hz} does not divide the physics rate "
+                f"1/backend.timestep={1.0 / dt:g} Hz into a whole number of steps"
+            )
+        self.thresholds = lipm.StoppedThresholds(**OmegaConf.to_container(cfg.stopped))  # type: ignore[arg-type]
+        self.learner = instantiate(cfg.learner) if cfg.learner.get("_target_") else None
+        self.initial = self._settle()
+
+    def _calculator(self, offset: tuple[float, float] | None) -> StepLocationCalculator:
+        st = self.cfg.step
+        fixed = offset if offset is not None else st.offset
+        return StepLocationCalculator(
+            learner=self.learner,
+            fixed_offset=None if fixed is None else np.asarray(fixed, dtype=float),
+            query=st.query,
+            predict=st.predict,
+            freeze=st.freeze,
+            gravity=self.ctrl.gravity,
+        )
+
+    def _stepping(self, offset: tuple[float, float] | None) -> SteppingControlSystem:
+        hold = np.array([0.0, 0.0, self.cfg.trial.lift_height]) + self._hold_xy
+        return SteppingControlSystem(
+            self.ctrl, self.kin, self._calculator(offset), support=SUPPORT, hold=hold
+        )
+
+    def _settle(self) -> np.ndarray:
+        tr = self.cfg.trial
+        base, quat, q = single_leg_posture(
+            self.kin, support=SUPPORT, com_height=tr.com_height, lift_height=tr.lift_height
+        )
+        self.backend.set_configuration(base, quat, q)
+        self._hold_xy = np.zeros(3)
+        self._hold_xy[:2] = self.backend.state().feet[FREE].pos[:2]
+        ctrl = self._stepping((0.0, 0.0))
+        for _ in range(round(tr.settle_time * self.ctrl.control_hz)):
+            s = self.backend.state()
+            self.backend.step(ctrl(s, self.backend.dynamics()), self.decimation)
+        s = self.backend.state()
+        if not lipm.StoppedStateMonitor.instantaneous(s, SUPPORT, self.thresholds):
+            raise RuntimeError(
+                "the robot did not settle into a Stopped State on one foot after "
+                f"trial.settle_time={tr.settle_time} s (CoM speed {np.linalg.norm(s.com_vel):.3g} m/s)"
+            )
+        return self.backend.snapshot()
+
+    def initial_state(self) -> RobotState:
+        """The settled state every trial starts from."""
+        self.backend.restore(self.initial)
+        return self.backend.state()
+
+    def run(self, spec: TrialSpec, observer: Observer | None = None) -> TrialResult:
+        """Simulate one trial; ``observer(state, desired_step)`` sees every control tick."""
+        try:
+            return self._run(spec, observer)
+        except (np.linalg.LinAlgError, FloatingPointError, ValueError, RuntimeError) as exc:
+            msg = f"{type(exc).__name__}: {exc}"
+            return TrialResult(outcome="error", message=msg + "\n" + traceback.format_exc(limit=3))
+
+    def _run(self, spec: TrialSpec, observer: Observer | None) -> TrialResult:
+        tr = self.cfg.trial
+        be = self.backend
+        be.restore(self.initial)
+        t0 = be.time
+        push = spec.push
+        if push.force > 0:
+            point = np.asarray(self.desc.link(rb.TORSO).com) + np.asarray(push.point, dtype=float)
+            be.schedule_push(Push(push.vector, point, t0 + tr.push_start, push.duration))
+        stepping = self._stepping(spec.offset)
+        stopping: StoppingControlSystem | None = None
+        top = lipm.TopOfStance(height=self.cfg.measures.lipm_height, gravity=self.ctrl.gravity)
+        monitor = lipm.StoppedStateMonitor(self.thresholds)
+        rec: dict[str, list[Any]] | None = {} if spec.record else None
+        res = TrialResult(outcome="timeout")
+        support = SUPPORT
+        t_end = t0 + tr.duration
+        while True:
+            s = be.state()
+            if not (np.all(np.isfinite(s.com)) and np.all(np.isfinite(s.com_vel))):
+                res.outcome, res.message = "error", "non-finite state"
+                break
+            bad = {k: v for k, v in be.warnings().items() if k != "mjWARN_CONTACTFULL"}
+            if bad:
+                res.outcome, res.message = "error", f"simulator warnings {bad}"
+                break
+            if lipm.has_fallen(s, tr.fall_com_height):
+                res.outcome = "fell"
+                break
+            if stopping is not None:
+                top.update(s, support)
+                trailing = s.feet[stopping.trailing]
+                lifted = stopping.liftoff_time is not None
+                late = s.time - stopping.t0 > self.ctrl.stopping.liftoff_timeout
+                if trailing.normal_force > self.ctrl.swing.touchdown_force and (lifted or late):
+                    res.outcome = "stepped"
+                    break
+                if monitor.update(s, support):
+                    res.outcome = "stopped"
+                    break
+            if s.time >= t_end - 1e-9:
+                if stepping.decision_time is None and monitor.instantaneous(s, support, self.thresholds):
+                    res.outcome = "stopped"  # never needed a step
+                break
+            dyn = be.dynamics()
+            if stopping is None:
+                tau = stepping(s, dyn)
+                if stepping.touched_down:
+                    support = FREE
+                    stopping = StoppingControlSystem(self.ctrl, self.kin, support=support, state=s)
+                    res.touchdown_time = s.time - t0
+                    res.actual_step = s.feet[FREE].pos[:2].copy()
+                    res.touchdown_com, res.touchdown_com_vel = s.com.copy(), s.com_vel.copy()
+                    top.update(s, support)
+                    tau = stopping(s, dyn)
+                cop = stepping.cop
+            else:
+                tau = stopping(s, dyn)
+                cop = stopping.cop
+            if rec is not None:
+                self._record(rec, s, "stopping" if stopping else stepping.phase, support, cop, tau)
+            if observer is not None:
+                observer(s, stepping.query.desired if stepping.query else None)
+            be.step(tau, self.decimation)
+        s_end = be.state()
+        res.end_time = s_end.time - t0
+        res.final_com_vel = s_end.com_vel.copy()
+        if stepping.decision_time is not None:
+            res.decision_time = stepping.decision_time - t0
+        if stepping.query is not None:
+            q = stepping.query
+            res.decision = q.decision
+            res.lipm_capture_point = q.decision.lipm_point.copy()
+            res.offset, res.desired_step = q.offset.copy(), q.desired.copy()
+        if top.state is not None:
+            res.stopping_error = top.error
+            res.top_of_stance_time = top.state.time - t0
+            res.top_of_stance_com = top.state.com.copy()
+            res.top_of_stance_com_vel = top.state.com_vel.copy()
+        if rec is not None:
+            res.timeseries = {k: np.asarray(v) for k, v in rec.items()}
+        return res
+
+    @staticmethod
+    def _record(
+        rec: dict[str, list[Any]], s: RobotState, phase: str, support: str, cop: np.ndarray, tau: np.ndarray
+    ) -> None:
+        row: dict[str, Any] = {
+            "time": s.time,
+            "phase": phase,
+            "support": support,
+            **{f"com_{a}": s.com[i] for i, a in enumerate("xyz")},
+            **{f"com_vel_{a}": s.com_vel[i] for i, a in enumerate("xyz")},
+            **{f"ankle_{a}": s.feet[support].pos[i] for i, a in enumerate("xyz")},
+            "cop_x": cop[0],
+            "cop_y": cop[1],
+            **{f"{side}_force": s.feet[side].normal_force for side in rb.SIDES},
+            **{f"{side}_sole_{a}": s.feet[side].pos[i] for side in rb.SIDES for i, a in enumerate("xyz")},
+            **{f"tau_{n}": float(t) for n, t in zip(rb.joint_names(), np.clip(tau, -1e9, 1e9), strict=True)},
+        }
+        for k, v in row.items():
+            rec.setdefault(k, []).append(v)
+
+
+def spec_hash(spec: TrialSpec) -> str:
+    """A stable short hash of a trial spec."""
+    return hashlib.sha256(json.dumps(asdict(spec), sort_keys=True).encode()).hexdigest()[:16]
