@@ -49,9 +49,11 @@ stepping:
 stopping:
   com_height: 0.92       # m
   cop_gain: 2.0          # β (DCM law)
-  lift_height: 0.08      # m, trailing sole height
-  lift_time: 0.25        # s
-  tuck: 1.0              # 0: lift the trailing foot straight up; 1: carry it under its hip
+  lift_time: 0.25        # s, to lift the trailing leg
   liftoff_timeout: 0.2   # s, the trailing foot must be off the floor by then
   liftoff_height: 0.01   # m, sole height that counts as lifted off
-  foot: {kp: 400.0, kd: 40.0, rot_kp: 400.0, rot_kd: 40.0}
+  trailing_hip_flexion: 15.0  # degrees the trailing thigh swings forward from touchdown
+  trailing_knee_flexion: 40.0 # degrees the trailing knee bends further
+  joint_limit_margin: 0.1  # rad the lifted pose keeps from the joint limits
+  joint_kp: 400.0        # 1/s²
+  joint_kd: 40.0         # 1/s

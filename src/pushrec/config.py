@@ -137,12 +137,14 @@ class StoppingConfig:
 
     com_height: float = MISSING  # m, CoM height above the new support sole
     cop_gain: float = MISSING  # β of p = c + β(ξ − c), c the sole centre
-    lift_height: float = MISSING  # m, trailing sole height once lifted
-    lift_time: float = MISSING  # s, to lift the trailing foot
-    tuck: float = MISSING  # 0: lift straight up; 1: carry the trailing foot under its hip
+    lift_time: float = MISSING  # s, to lift the trailing leg
     liftoff_timeout: float = MISSING  # s, the trailing foot must have left the floor by then
     liftoff_height: float = MISSING  # m, sole height that counts as lifted off
-    foot: FootTaskConfig = field(default_factory=FootTaskConfig)
+    trailing_hip_flexion: float = MISSING  # degrees the trailing thigh swings forward
+    trailing_knee_flexion: float = MISSING  # degrees the trailing knee bends further
+    joint_limit_margin: float = MISSING  # rad kept from the joint limits by the lifted pose
+    joint_kp: float = MISSING  # 1/s², trailing-leg joint PD
+    joint_kd: float = MISSING  # 1/s
 
 
 @dataclass

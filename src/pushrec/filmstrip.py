@@ -1,5 +1,6 @@
-"""Film strips of a trial (paper Fig. 1): frames at a fixed interval, the push and the step
-target marked.
+"""Film strips of a trial (paper Fig. 1).
+
+Frames at a fixed interval, the push and the step target marked.
 """
 
 from __future__ import annotations
@@ -52,11 +53,26 @@ class FilmstripRecorder:
         if in_push and np.linalg.norm(self.push_vector) > 0:
             tip = state.com + np.array([0.0, 0.0, 0.15])
             tail = tip - 0.45 * self.push_vector / np.linalg.norm(self.push_vector)
-            markers.append({"kind": "arrow", "from": tail, "to": tip, "width": 0.03, "rgba": (0.9, 0.1, 0.1, 1)})
-            markers.append({"kind": "sphere", "pos": tail, "size": (0.06, 0, 0), "rgba": (0.9, 0.2, 0.2, 1)})
+            markers.append(
+                {
+                    "kind": "arrow",
+                    "from": tail,
+                    "to": tip,
+                    "width": 0.03,
+                    "rgba": (0.9, 0.1, 0.1, 1),
+                }
+            )
+            markers.append(
+                {"kind": "sphere", "pos": tail, "size": (0.06, 0, 0), "rgba": (0.9, 0.2, 0.2, 1)}
+            )
         if target is not None and np.all(np.isfinite(target)):
             markers.append(
-                {"kind": "disc", "pos": (target[0], target[1], 0.002), "size": (0.05, 0.002, 0), "rgba": (0.1, 0.7, 0.2, 0.9)}
+                {
+                    "kind": "disc",
+                    "pos": (target[0], target[1], 0.002),
+                    "size": (0.05, 0.002, 0),
+                    "rgba": (0.1, 0.7, 0.2, 0.9),
+                }
             )
         cam = self.cfg.camera
         lookat = np.array([state.com[0], state.com[1], 0.55])
@@ -65,7 +81,12 @@ class FilmstripRecorder:
                 width=self.cfg.width,
                 height=self.cfg.height,
                 markers=markers,
-                camera={"lookat": lookat, "distance": cam.distance, "azimuth": cam.azimuth, "elevation": cam.elevation},
+                camera={
+                    "lookat": lookat,
+                    "distance": cam.distance,
+                    "azimuth": cam.azimuth,
+                    "elevation": cam.elevation,
+                },
             )
         )
         self.times.append(state.time - self.push_start)
@@ -83,7 +104,9 @@ class FilmstripRecorder:
         cols = min(self.cfg.columns, n)
         rows = int(np.ceil(n / cols))
         h, w = self.frames[0].shape[:2]
-        fig, axes = plt.subplots(rows, cols, figsize=(cols * w / 100, rows * h / 100 + 0.4), squeeze=False)
+        fig, axes = plt.subplots(
+            rows, cols, figsize=(cols * w / 100, rows * h / 100 + 0.4), squeeze=False
+        )
         for k, ax in enumerate(axes.ravel()):
             ax.axis("off")
             if k < n:

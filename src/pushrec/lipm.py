@@ -1,5 +1,6 @@
-"""Linear Inverted Pendulum measures: capture point, stopping energy (Eq. 1), top of stance,
-Stopped State and falls.
+"""Linear Inverted Pendulum measures.
+
+Capture point, stopping energy (Eq. 1), top of stance, Stopped State and falls.
 """
 
 from __future__ import annotations
@@ -16,12 +17,18 @@ def omega(height: float, gravity: float) -> float:
     return float(np.sqrt(gravity / height))
 
 
-def capture_point(com_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float) -> np.ndarray:
+def capture_point(
+    com_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float
+) -> np.ndarray:
     """LIPM (instantaneous) capture point ``x + ẋ·sqrt(l/g)``, same frame as the inputs, m."""
-    return np.asarray(com_xy, dtype=float) + np.asarray(com_vel_xy, dtype=float) * np.sqrt(height / gravity)
+    return np.asarray(com_xy, dtype=float) + np.asarray(com_vel_xy, dtype=float) * np.sqrt(
+        height / gravity
+    )
 
 
-def stopping_energy(com_rel_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float) -> float:
+def stopping_energy(
+    com_rel_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float
+) -> float:
     """Residual stopping "energy" of Eq. 1, J/kg: ``½|ẋ|² + ½ (g/l)|x|²``.
 
     Args:
@@ -65,8 +72,10 @@ class StoppedThresholds:
 
 
 class StoppedStateMonitor:
-    """Stopped State: all four quantities under their thresholds, only the support foot on the
-    floor, held for ``dwell`` seconds (a transient pass at top of stance is not a stop).
+    """Stopped State detector (paper §II).
+
+    All four quantities under their thresholds, only the support foot on the floor, held for
+    ``dwell`` seconds (a transient pass at top of stance is not a stop).
     """
 
     def __init__(self, thresholds: StoppedThresholds) -> None:

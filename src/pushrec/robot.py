@@ -237,7 +237,9 @@ def describe(cfg: RobotConfig) -> RobotDescription:
     lm = cfg.link_masses
     leg_sum = lm.hip_yaw + lm.hip_roll + lm.thigh + lm.shin + lm.ankle + lm.foot
     if abs(leg_sum - cfg.leg_mass) > 1e-6:
-        raise ValueError(f"robot.link_masses add up to {leg_sum:.4f} kg, expected leg_mass={cfg.leg_mass}")
+        raise ValueError(
+            f"robot.link_masses add up to {leg_sum:.4f} kg, expected leg_mass={cfg.leg_mass}"
+        )
     total = cfg.body_mass + 2 * cfg.leg_mass
     if abs(total - cfg.total_mass) > 1e-6:
         raise ValueError(
@@ -245,7 +247,9 @@ def describe(cfg: RobotConfig) -> RobotDescription:
         )
     shin = cfg.leg_length - cfg.thigh_length - cfg.ankle_height
     if shin <= 2 * cfg.shin_radius:
-        raise ValueError(f"shin length {shin:.3f} m is too short; check leg_length and thigh_length")
+        raise ValueError(
+            f"shin length {shin:.3f} m is too short; check leg_length and thigh_length"
+        )
     if cfg.foot_thickness > cfg.ankle_height:
         raise ValueError("robot.foot_thickness must not exceed robot.ankle_height")
 
@@ -272,7 +276,9 @@ def describe(cfg: RobotConfig) -> RobotDescription:
         inertia=_box_inertia(cfg.body_mass, sx, sy, sz),
         geoms=[Geom("box", (sx / 2, sy / 2, sz / 2), (0.0, 0.0, torso_com))],
     )
-    return RobotDescription(cfg=cfg, links=[torso, *legs], shin_length=shin, torso_com_height=torso_com)
+    return RobotDescription(
+        cfg=cfg, links=[torso, *legs], shin_length=shin, torso_com_height=torso_com
+    )
 
 
 def _f(v: tuple[float, ...] | list[float] | np.ndarray) -> str:
@@ -284,7 +290,9 @@ def _f(v: tuple[float, ...] | list[float] | np.ndarray) -> str:
 _CONTACT_BITS = {"floor": (1, 1), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
 
 
-def to_mjcf(desc: RobotDescription, *, timestep: float, options: dict[str, str] | None = None) -> str:
+def to_mjcf(
+    desc: RobotDescription, *, timestep: float, options: dict[str, str] | None = None
+) -> str:
     """Write the robot, a floor and a light as one MJCF scene.
 
     Args:
@@ -311,26 +319,28 @@ def to_mjcf(desc: RobotDescription, *, timestep: float, options: dict[str, str] 
                 f'{indent}  <joint name="{lk.joint}" axis="{_f(lk.axis)}" range="{lo:.6g} {hi:.6g}"'
                 f' damping="{lk.damping:.6g}" armature="{lk.armature:.6g}"/>'
             )
-        lines.append(
-            f'{indent}  <inertial pos="{_f(lk.com)}" mass="{lk.mass:.6g}" diaginertia="{_f(lk.inertia)}"/>'
-        )
+        inertial = f'pos="{_f(lk.com)}" mass="{lk.mass:.6g}" diaginertia="{_f(lk.inertia)}"'
+        lines.append(f"{indent}  <inertial {inertial}/>")
+        fr = f"{cfg.friction:.6g} 0.005 0.0001"
         for i, g in enumerate(lk.geoms):
-            size = _f(g.size)
+            shape = f'type="{g.kind}" size="{_f(g.size)}" pos="{_f(g.pos)}"'
             lines.append(
-                f'{indent}  <geom name="{lk.name}_g{i}" type="{g.kind}" size="{size}" pos="{_f(g.pos)}"'
-                f' contype="{ctype}" conaffinity="{caff}" friction="{cfg.friction:.6g} 0.005 0.0001"'
-                f' condim="3" class="{group}"/>'
+                f'{indent}  <geom name="{lk.name}_g{i}" {shape} contype="{ctype}"'
+                f' conaffinity="{caff}" friction="{fr}" condim="3" class="{group}"/>'
             )
         if lk.name.endswith("_foot"):
-            lines.append(
-                f'{indent}  <site name="{lk.side}_sole" pos="0 0 {-cfg.ankle_height:.6g}" size="0.01"/>'
-            )
+            sole = f'pos="0 0 {-cfg.ankle_height:.6g}" size="0.01"'
+            lines.append(f'{indent}  <site name="{lk.side}_sole" {sole}/>')
         if lk.name == TORSO:
+            # Visual only (no mass, no contact): a pelvis block and a head.
+            visual = 'contype="0" conaffinity="0" mass="0" class="torso"'
+            head_z = lk.com[2] + cfg.torso_size[2] / 2 + 0.1
+            pelvis = f"{cfg.torso_size[0] / 2:.6g} {cfg.hip_width / 2 + 0.03:.6g} 0.06"
             lines.append(f'{indent}  <site name="torso_com" pos="{_f(lk.com)}" size="0.01"/>')
-            lines.append(
-                f'{indent}  <geom name="head" type="sphere" size="0.09" pos="0 0 {lk.com[2] + cfg.torso_size[2] / 2 + 0.1:.6g}"'
-                ' contype="0" conaffinity="0" mass="0" class="torso"/>'
-            )
+            pelvis_shape = f'type="box" size="{pelvis}" pos="0 0 0.06"'
+            head_shape = f'type="sphere" size="0.09" pos="0 0 {head_z:.6g}"'
+            lines.append(f'{indent}  <geom name="pelvis" {pelvis_shape} {visual}/>')
+            lines.append(f'{indent}  <geom name="head" {head_shape} {visual}/>')
         for ch in children.get(lk.name, []):
             lines.append(body_xml(ch, indent + "  "))
         lines.append(f"{indent}</body>")

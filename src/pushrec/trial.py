@@ -12,8 +12,8 @@ from __future__ import annotations
 import hashlib
 import json
 import traceback
-from dataclasses import asdict, dataclass, field
 from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -37,9 +37,12 @@ SUPPORT, FREE = "right", "left"
 
 @dataclass(frozen=True)
 class PushSpec:
-    """A push on the torso: ``force`` N for ``duration`` s, horizontal, ``angle_deg`` from the
-    forward axis counter-clockwise seen from above (90° pushes the robot to its left), applied
-    at ``point`` (torso frame, relative to the torso CoM, m)."""
+    """A push on the torso.
+
+    ``force`` N for ``duration`` s, horizontal, ``angle_deg`` from the forward axis
+    counter-clockwise seen from above (90° pushes the robot to its left), applied at ``point``
+    (torso frame, relative to the torso CoM, m).
+    """
 
     force: float
     angle_deg: float
@@ -102,6 +105,7 @@ class TrialResult:
 
     def summary(self) -> dict[str, Any]:
         """Headline numbers as JSON-ready values (world frame, m, m/s, J/kg)."""
+
         def vec(v: np.ndarray) -> list[float] | None:
             return None if not np.all(np.isfinite(v)) else [float(x) for x in v]
 
@@ -166,7 +170,8 @@ class Simulation:
             gravity=self.ctrl.gravity,
         )
 
-    def _stepping(self, offset: tuple[float, float] | None) -> SteppingControlSystem:
+    def stepping_system(self, offset: tuple[float, float] | None) -> SteppingControlSystem:
+        """A fresh Stepping Control System for one trial (``offset``: a fixed step offset)."""
         hold = np.array([0.0, 0.0, self.cfg.trial.lift_height]) + self._hold_xy
         return SteppingControlSystem(
             self.ctrl, self.kin, self._calculator(offset), support=SUPPORT, hold=hold
@@ -180,7 +185,7 @@ class Simulation:
         self.backend.set_configuration(base, quat, q)
         self._hold_xy = np.zeros(3)
         self._hold_xy[:2] = self.backend.state().feet[FREE].pos[:2]
-        ctrl = self._stepping((0.0, 0.0))
+        ctrl = self.stepping_system((0.0, 0.0))
         for _ in range(round(tr.settle_time * self.ctrl.control_hz)):
             s = self.backend.state()
             self.backend.step(ctrl(s, self.backend.dynamics()), self.decimation)
@@ -188,9 +193,20 @@ class Simulation:
         if not lipm.StoppedStateMonitor.instantaneous(s, SUPPORT, self.thresholds):
             raise RuntimeError(
                 "the robot did not settle into a Stopped State on one foot after "
-                f"trial.settle_time={tr.settle_time} s (CoM speed {np.linalg.norm(s.com_vel):.3g} m/s)"
+                f"trial.settle_time={tr.settle_time} s "
+                f"(CoM speed {np.linalg.norm(s.com_vel):.3g} m/s)"
             )
+        self._t0 = self.backend.time
         return self.backend.snapshot()
+
+    @property
+    def t0(self) -> float:
+        """Simulation time at which every trial starts, s."""
+        return self._t0
+
+    def close(self) -> None:
+        """Release the backend."""
+        self.backend.close()
 
     def initial_state(self) -> RobotState:
         """The settled state every trial starts from."""
@@ -214,7 +230,7 @@ class Simulation:
         if push.force > 0:
             point = np.asarray(self.desc.link(rb.TORSO).com) + np.asarray(push.point, dtype=float)
             be.schedule_push(Push(push.vector, point, t0 + tr.push_start, push.duration))
-        stepping = self._stepping(spec.offset)
+        stepping = self.stepping_system(spec.offset)
         stopping: StoppingControlSystem | None = None
         top = lipm.TopOfStance(height=self.cfg.measures.lipm_height, gravity=self.ctrl.gravity)
         monitor = lipm.StoppedStateMonitor(self.thresholds)
@@ -246,7 +262,9 @@ class Simulation:
                     res.outcome = "stopped"
                     break
             if s.time >= t_end - 1e-9:
-                if stepping.decision_time is None and monitor.instantaneous(s, support, self.thresholds):
+                if stepping.decision_time is None and monitor.instantaneous(
+                    s, support, self.thresholds
+                ):
                     res.outcome = "stopped"  # never needed a step
                 break
             dyn = be.dynamics()
@@ -265,7 +283,16 @@ class Simulation:
                 tau = stopping(s, dyn)
                 cop = stopping.cop
             if rec is not None:
-                self._record(rec, s, "stopping" if stopping else stepping.phase, support, cop, tau)
+                applied = np.clip(tau, -be.torque_limits, be.torque_limits)
+                self._record(
+                    rec,
+                    s.time - t0,
+                    s,
+                    "stopping" if stopping else stepping.phase,
+                    support,
+                    cop,
+                    applied,
+                )
             if observer is not None:
                 observer(s, stepping.query.desired if stepping.query else None)
             be.step(tau, self.decimation)
@@ -290,10 +317,16 @@ class Simulation:
 
     @staticmethod
     def _record(
-        rec: dict[str, list[Any]], s: RobotState, phase: str, support: str, cop: np.ndarray, tau: np.ndarray
+        rec: dict[str, list[Any]],
+        t: float,
+        s: RobotState,
+        phase: str,
+        support: str,
+        cop: np.ndarray,
+        tau: np.ndarray,
     ) -> None:
         row: dict[str, Any] = {
-            "time": s.time,
+            "time": t,
             "phase": phase,
             "support": support,
             **{f"com_{a}": s.com[i] for i, a in enumerate("xyz")},
@@ -302,8 +335,12 @@ class Simulation:
             "cop_x": cop[0],
             "cop_y": cop[1],
             **{f"{side}_force": s.feet[side].normal_force for side in rb.SIDES},
-            **{f"{side}_sole_{a}": s.feet[side].pos[i] for side in rb.SIDES for i, a in enumerate("xyz")},
-            **{f"tau_{n}": float(t) for n, t in zip(rb.joint_names(), np.clip(tau, -1e9, 1e9), strict=True)},
+            **{
+                f"{side}_sole_{a}": s.feet[side].pos[i]
+                for side in rb.SIDES
+                for i, a in enumerate("xyz")
+            },
+            **{f"tau_{n}": float(x) for n, x in zip(rb.joint_names(), tau, strict=True)},
         }
         for k, v in row.items():
             rec.setdefault(k, []).append(v)

@@ -1,0 +1,1 @@
+"""Simulator backends behind one protocol (:mod:`pushrec.backends.base`)."""

@@ -96,9 +96,7 @@ class Backend(Protocol):
         """(12,) actuator limits, N·m, in joint order."""
         ...
 
-    def set_configuration(
-        self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray
-    ) -> None:
+    def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
         """Place the robot at rest in a configuration (initialisation only); time = 0."""
         ...
 

@@ -10,9 +10,9 @@ forces of that step, i.e. one physics step old at the next tick).
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
-import mujoco
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, FootState, Push, RobotState
 
@@ -110,9 +110,7 @@ class MujocoBackend:
         return self._torque_limits.copy()
 
     # --- set-up -----------------------------------------------------------------------------
-    def set_configuration(
-        self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray
-    ) -> None:
+    def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
         """Place the robot at rest (initialisation only); resets time to 0."""
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[0:3] = base_pos
@@ -317,7 +315,10 @@ class MujocoBackend:
     ) -> np.ndarray:
         """Render the robot now from a free camera, with marker spheres and arrows added."""
         self._ensure_fresh()
-        if self._renderer is None or (self._renderer.width, self._renderer.height) != (width, height):
+        if self._renderer is None or (self._renderer.width, self._renderer.height) != (
+            width,
+            height,
+        ):
             self.close()
             self._renderer = mujoco.Renderer(self.model, height=height, width=width)
         r = self._renderer
@@ -335,15 +336,31 @@ class MujocoBackend:
             g = scn.geoms[scn.ngeom]
             rgba = np.asarray(mk["rgba"], dtype=np.float32)
             if mk["kind"] == "arrow":
-                mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+                mujoco.mjv_initGeom(
+                    g,
+                    mujoco.mjtGeom.mjGEOM_ARROW,
+                    np.zeros(3),
+                    np.zeros(3),
+                    np.eye(3).ravel(),
+                    rgba,
+                )
                 mujoco.mjv_connector(
-                    g, mujoco.mjtGeom.mjGEOM_ARROW, float(mk["width"]),  # type: ignore[arg-type]
-                    np.asarray(mk["from"], dtype=float), np.asarray(mk["to"], dtype=float),
+                    g,
+                    mujoco.mjtGeom.mjGEOM_ARROW,
+                    float(mk["width"]),  # type: ignore[arg-type]
+                    np.asarray(mk["from"], dtype=float),
+                    np.asarray(mk["to"], dtype=float),
                 )
             else:
                 size = np.asarray(mk["size"], dtype=float)
-                kind = mujoco.mjtGeom.mjGEOM_CYLINDER if mk["kind"] == "disc" else mujoco.mjtGeom.mjGEOM_SPHERE
-                mujoco.mjv_initGeom(g, kind, size, np.asarray(mk["pos"], dtype=float), np.eye(3).ravel(), rgba)
+                kind = (
+                    mujoco.mjtGeom.mjGEOM_CYLINDER
+                    if mk["kind"] == "disc"
+                    else mujoco.mjtGeom.mjGEOM_SPHERE
+                )
+                mujoco.mjv_initGeom(
+                    g, kind, size, np.asarray(mk["pos"], dtype=float), np.eye(3).ravel(), rgba
+                )
             scn.ngeom += 1
         return r.render().copy()
 

@@ -1,0 +1,1 @@
+"""Stepping and Stopping Control Systems and their shared helpers."""

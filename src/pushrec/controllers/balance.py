@@ -17,7 +17,7 @@ import numpy as np
 from pushrec import lipm
 from pushrec.backends.base import RobotState
 from pushrec.config import BalanceConfig
-from pushrec.controllers.kinematics import clamp_to_foot, rotvec, rot_z
+from pushrec.controllers.kinematics import clamp_to_foot, rot_z, rotvec
 
 
 def dcm_cop(
@@ -69,7 +69,11 @@ def ground_wrench(
     weight = mass * gravity
     h = float(state.com[2] - foot.pos[2])
     zdd = gains.height_kp * (com_height - h) - gains.height_kd * float(state.com_vel[2])
-    fz = float(np.clip(mass * (gravity + zdd), gains.min_normal_force * weight, gains.max_normal_force * weight))
+    fz = float(
+        np.clip(
+            mass * (gravity + zdd), gains.min_normal_force * weight, gains.max_normal_force * weight
+        )
+    )
     # Orientation PD as a desired rate of angular momentum about the CoM.
     err = rotvec(rot_z(yaw) @ state.base_rot.T)
     ldot = gains.orient_kp * err - gains.orient_kd * state.base_ang_vel

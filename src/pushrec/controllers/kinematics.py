@@ -1,5 +1,7 @@
-"""Kinematic helpers shared by the controllers: rotations, the robot's own forward kinematics
-and leg inverse kinematics (from the robot description, no simulator), and foot geometry.
+"""Kinematic helpers shared by the controllers.
+
+Rotations, the robot's own forward kinematics and leg inverse kinematics (from the robot
+description, no simulator), and foot geometry.
 """
 
 from __future__ import annotations
@@ -42,7 +44,12 @@ def quat_from_rot(rot: np.ndarray) -> np.ndarray:
     w = np.sqrt(max(0.0, 1.0 + np.trace(rot))) / 2.0
     if w > 1e-6:
         return np.array(
-            [w, (rot[2, 1] - rot[1, 2]) / (4 * w), (rot[0, 2] - rot[2, 0]) / (4 * w), (rot[1, 0] - rot[0, 1]) / (4 * w)]
+            [
+                w,
+                (rot[2, 1] - rot[1, 2]) / (4 * w),
+                (rot[0, 2] - rot[2, 0]) / (4 * w),
+                (rot[1, 0] - rot[0, 1]) / (4 * w),
+            ]
         )
     v = rotvec(rot)
     ang = np.linalg.norm(v)
@@ -64,8 +71,13 @@ class Kinematics:
         self._qi = {lk.name: names.index(lk.joint) for lk in desc.links if lk.joint}
         cfg = desc.cfg
         self.foot_half = np.array([cfg.foot_length / 2, cfg.foot_width / 2])
-        self.hip_offset = {s: np.array([0.0, (1 if s == "left" else -1) * cfg.hip_width / 2, 0.0]) for s in rb.SIDES}
+        self.hip_offset = {
+            s: np.array([0.0, (1 if s == "left" else -1) * cfg.hip_width / 2, 0.0])
+            for s in rb.SIDES
+        }
         self.leg_length = cfg.leg_length
+        by_joint = {lk.joint: lk.range_deg for lk in desc.links if lk.joint}
+        self.joint_ranges = np.radians(np.array([by_joint[n] for n in names]))  # (12, 2), rad
 
     def frames(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Each link's frame (position, rotation) in the torso frame."""
@@ -126,10 +138,14 @@ class Kinematics:
                 p2, r2 = self.sole(dq, side)
                 jac[:, k] = np.concatenate([(p2 - p) / eps, rotvec(r2 @ r.T) / eps])
             q[idx] += np.linalg.lstsq(jac, err, rcond=1e-8)[0]
-        raise ValueError(f"{side} sole pose {pos} is out of reach (residual {np.linalg.norm(err):.3g})")
+        raise ValueError(
+            f"{side} sole pose {pos} is out of reach (residual {np.linalg.norm(err):.3g})"
+        )
 
 
-def clamp_to_foot(point_xy: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray, half: np.ndarray) -> np.ndarray:
+def clamp_to_foot(
+    point_xy: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray, half: np.ndarray
+) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
     yaw = yaw_of(sole_rot)
     c, s = np.cos(yaw), np.sin(yaw)

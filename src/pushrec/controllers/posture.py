@@ -15,7 +15,9 @@ def single_leg_posture(
     lift_height: float,
     tol: float = 1e-10,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Torso upright, support sole flat at the world origin, free sole flat under its hip
+    """The single-leg posture by fixed-point iteration on the torso position.
+
+    Torso upright, support sole flat at the world origin, free sole flat under its hip
     ``lift_height`` above the floor, whole-body CoM ``com_height`` above the support sole centre.
 
     Returns:

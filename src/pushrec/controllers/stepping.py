@@ -85,8 +85,10 @@ class SteppingControlSystem:
             self.first_query = self.query
 
     def _steering_gain(self, state: RobotState, ttd: float) -> float:
-        """β that sends the LIPM capture point to ``step_distance`` from the support sole at
-        touchdown: with ``p = c + β(ξ − c)``, ``ξ(t_td) − c = (ξ − c)(β + (1 − β) e^{ωτ})``."""
+        """β that sends the LIPM capture point to ``step_distance`` from the support sole.
+
+        With ``p = c + β(ξ − c)``: ``ξ(t_td) − c = (ξ − c)(β + (1 − β) e^{ωτ})`` at touchdown.
+        """
         st = self.cfg.stepping
         lo, hi = st.swing_cop_gain_range
         foot = state.feet[self.support]
@@ -145,7 +147,6 @@ class SteppingControlSystem:
             assert self.query is not None
             self.swing = self._trajectory(t, free.pos, self.query.desired, keep)
         if self.phase == "balance":
-
             gain, height = st.balance_cop_gain, st.com_height
             pos, vel, acc = self.hold, np.zeros(3), np.zeros(3)
         else:

@@ -1,19 +1,24 @@
 """Stopping Control System π_stop (paper §II, assumption A2).
 
 After touchdown the new support foot modulates its Centre of Pressure with the LIPM
-capture-point law to bring the CoM to rest over it, while the trailing foot is lifted and
-carried under its hip. It never steps again: whether that suffices is what a trial measures.
+capture-point law to bring the CoM to rest over it, while the trailing leg is lifted by
+flexing its hip and knee from their touchdown angles (a joint-space task: the trailing leg is
+often near straight at touchdown, where a Cartesian task is ill-posed). Hip yaw and roll keep
+their touchdown values, so crossed legs do not sweep through each other; the ankle keeps the
+sole level with the torso. It never steps again: whether that suffices is what a trial
+measures.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
 from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics
-from pushrec.controllers.swing import Quintic, foot_task_acc
+from pushrec.controllers.swing import Quintic
 from pushrec.controllers.wholebody import reachable_com_height, single_support
 
 
@@ -29,7 +34,13 @@ class StoppingControlSystem:
     """
 
     def __init__(
-        self, cfg: ControllerConfig, kin: Kinematics, *, support: str, state: RobotState, yaw: float = 0.0
+        self,
+        cfg: ControllerConfig,
+        kin: Kinematics,
+        *,
+        support: str,
+        state: RobotState,
+        yaw: float = 0.0,
     ) -> None:
         self.cfg = cfg
         self.kin = kin
@@ -37,27 +48,28 @@ class StoppingControlSystem:
         self.trailing = "left" if support == "right" else "right"
         self.yaw = yaw
         self.t0 = state.time
-        start = state.feet[self.trailing].pos
         sp = cfg.stopping
-        # Blend 0 → 1 over the lift time: from where the trailing foot was to under its hip.
-        self._blend = Quintic.plan(
-            self.t0, self.t0 + sp.lift_time, np.zeros(1), np.zeros(1), np.zeros(1), np.ones(1)
+        names = rb.joint_names()
+        self._idx = [names.index(f"{self.trailing}_{j}") for j in rb.JOINT_TYPES]
+        q0 = state.q[self._idx].copy()
+        goal = q0.copy()
+        goal[2] = q0[2] - np.radians(sp.trailing_hip_flexion)  # thigh forward
+        goal[3] = q0[3] + np.radians(sp.trailing_knee_flexion)  # knee bent further
+        goal[4] = -(goal[2] + goal[3])  # ankle pitch: sole level with the torso
+        goal[5] = -goal[1]  # ankle roll undoes the hip roll
+        lo, hi = kin.joint_ranges[self._idx].T
+        goal = np.clip(goal, lo + sp.joint_limit_margin, hi - sp.joint_limit_margin)
+        self._path = Quintic.plan(
+            self.t0, self.t0 + sp.lift_time, q0, np.zeros(6), np.zeros(6), goal
         )
-        self._start = start.copy()
         self.liftoff_time: float | None = None
         self.cop = np.zeros(2)
 
-    def _trailing_target(self, state: RobotState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        s, sd, sdd = (float(x[0]) for x in self._blend(state.time))
-        hip = state.base_pos + state.base_rot @ self.kin.hip_offset[self.trailing]
-        w = self.cfg.stopping.tuck
-        goal = np.array([
-            (1 - w) * self._start[0] + w * hip[0],
-            (1 - w) * self._start[1] + w * hip[1],
-            self.cfg.stopping.lift_height,
-        ])
-        delta = goal - self._start
-        return self._start + s * delta, sd * delta, sdd * delta
+    def _trailing_qdd(self, state: RobotState) -> np.ndarray:
+        sp = self.cfg.stopping
+        qd, vd, ad = self._path(state.time)
+        q, v = state.q[self._idx], state.qd[self._idx]
+        return ad + sp.joint_kp * (qd - q) + sp.joint_kd * (vd - v)
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""
@@ -88,8 +100,6 @@ class StoppingControlSystem:
             kin=self.kin,
             reach=cfg.balance.reach,
         )
-        pos, vel, acc = self._trailing_target(state)
-        free_acc = foot_task_acc(trailing, pos=pos, vel=vel, acc=acc, yaw=self.yaw, gains=sp.foot)
         return single_support(
             state,
             dyn,
@@ -97,7 +107,7 @@ class StoppingControlSystem:
             cop_xy=cop,
             com_height=height,
             yaw=self.yaw,
-            free_acc=free_acc,
+            free_qdd=self._trailing_qdd(state),
             gains=cfg.balance,
             gravity=cfg.gravity,
         )

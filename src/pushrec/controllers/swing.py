@@ -102,8 +102,11 @@ class SwingTrajectory:
         self.retarget(t0, target_xy)
 
     def _forbidden(self, rel: np.ndarray) -> bool:
-        """Landing spots the swing foot cannot reach: overlapping soles, or a crossing step
-        that would pass through the support shin."""
+        """Whether the swing foot cannot land here (``rel``: relative to the support sole).
+
+        Forbidden: overlapping soles, or a crossing step that would pass through the support
+        shin.
+        """
         overlap = bool(np.all(np.abs(rel) < self.keep_half))
         crossing = self._side * rel[1] < 0.0 and abs(rel[0]) < self.crossing_distance
         return overlap or crossing
@@ -148,7 +151,7 @@ class SwingTrajectory:
         if t_side > t:
             # Hold y (decelerating smoothly) until t_side, then move.
             self._y_hold = Quintic.plan(t, t_side, y, vy, ay, y + vy * (t_side - t) / 2)
-            y1, vy1, ay1 = self._y_hold(t_side - 1e-9)
+            y1 = self._y_hold(t_side - 1e-9)[0]
             self._y = Quintic.plan(t_side, self.t_travel, y1, np.zeros(1), np.zeros(1), target[1:2])
             self._t_side = t_side
         else:

@@ -29,11 +29,15 @@ def support_torques(
     wrench: np.ndarray,
     support_vel: np.ndarray,
     free: str,
-    free_acc: np.ndarray,
+    free_acc: np.ndarray | None = None,
+    free_qdd: np.ndarray | None = None,
     contact_damping: float,
     regularization: float,
 ) -> np.ndarray:
     """Joint torques (12,) that realise ``wrench`` on the support foot.
+
+    The free leg follows either a sole acceleration (``free_acc``, a Cartesian task) or joint
+    accelerations (``free_qdd``, a joint-space task that stays well-posed with a straight knee).
 
     Args:
         dyn: equations of motion now.
@@ -42,6 +46,7 @@ def support_torques(
         support_vel: (6,) current velocity of the support sole (linear, angular), for damping.
         free: side of the free (swing or trailing) foot.
         free_acc: (6,) desired linear and angular acceleration of the free sole, world.
+        free_qdd: (6,) desired joint accelerations of the free leg, hip to ankle.
         contact_damping: 1/s, gain that removes residual support-foot velocity.
         regularization: Tikhonov weight on v̇ (dimensionless, relative).
     """
@@ -55,8 +60,15 @@ def support_torques(
     b[0:N_BASE] = jc[:, 0:N_BASE].T @ wrench - dyn.bias[0:N_BASE]
     a[6:12] = jc
     b[6:12] = -dyn.foot_jacdot_v[support] - contact_damping * support_vel
-    a[12:18] = jf
-    b[12:18] = free_acc - dyn.foot_jacdot_v[free]
+    if free_qdd is not None:
+        start = N_BASE + (0 if free == "left" else 6)
+        a[12:18] = 0.0
+        a[12:18, start : start + 6] = np.eye(6)
+        b[12:18] = free_qdd
+    else:
+        assert free_acc is not None, "give free_acc or free_qdd"
+        a[12:18] = jf
+        b[12:18] = free_acc - dyn.foot_jacdot_v[free]
     # Scale the base rows to unit size so the regularisation weighs all rows alike.
     scale = 1.0 / max(float(np.abs(m[0:N_BASE]).max()), 1e-9)
     a[0:N_BASE] *= scale
@@ -68,7 +80,13 @@ def support_torques(
 
 
 def reachable_com_height(
-    state: RobotState, *, side: str, foot_xy: np.ndarray, nominal: float, kin: Kinematics, reach: float
+    state: RobotState,
+    *,
+    side: str,
+    foot_xy: np.ndarray,
+    nominal: float,
+    kin: Kinematics,
+    reach: float,
 ) -> float:
     """CoM height above the floor that lets leg ``side`` reach ``foot_xy`` (≤ ``nominal``), m.
 
@@ -89,7 +107,8 @@ def single_support(
     cop_xy: np.ndarray,
     com_height: float,
     yaw: float,
-    free_acc: np.ndarray,
+    free_acc: np.ndarray | None = None,
+    free_qdd: np.ndarray | None = None,
     gains: BalanceConfig,
     gravity: float,
 ) -> np.ndarray:
@@ -112,6 +131,7 @@ def single_support(
         support_vel=np.concatenate([foot.lin_vel, foot.ang_vel]),
         free="left" if support == "right" else "right",
         free_acc=free_acc,
+        free_qdd=free_qdd,
         contact_damping=gains.contact_damping,
         regularization=gains.regularization,
     )

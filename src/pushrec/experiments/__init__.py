@@ -1,0 +1,1 @@
+"""Experiments: each ``run(cfg, out_dir)`` composes the library, nothing more."""

@@ -1,0 +1,70 @@
+"""``experiment=trial``: one push, one capture step, its outcome and (optionally) its film."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from pushrec.filmstrip import FilmstripRecorder
+from pushrec.trial import PushSpec, Simulation, TrialSpec
+
+
+def push_from_cfg(cfg: DictConfig) -> PushSpec:
+    """The ``push`` config block as a :class:`PushSpec`."""
+    p = cfg.push
+    return PushSpec(
+        force=float(p.force),
+        angle_deg=float(p.angle_deg),
+        duration=float(p.duration),
+        point=(float(p.point[0]), float(p.point[1]), float(p.point[2])),
+    )
+
+
+def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
+    """Run one trial; write ``summary.json`` (and ``timeseries.csv``, ``filmstrip.png``)."""
+    sim = Simulation(cfg)
+    try:
+        push = push_from_cfg(cfg)
+        spec = TrialSpec(push=push, record=bool(cfg.record))
+        film = None
+        if cfg.render:
+            film = FilmstripRecorder(
+                sim.backend,
+                cfg.filmstrip,
+                push_start=sim.t0 + float(cfg.trial.push_start),
+                push_duration=push.duration,
+                push_vector=push.vector,
+            )
+        result = sim.run(spec, observer=film)
+        summary: dict[str, Any] = {
+            "experiment": "trial",
+            "push": {"force": push.force, "angle_deg": push.angle_deg, "duration": push.duration},
+            "learner": str(cfg.learner.get("_target_", "none")),
+            **result.summary(),
+        }
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        if result.timeseries is not None:
+            import pandas as pd
+
+            pd.DataFrame(result.timeseries).to_csv(out_dir / "timeseries.csv", index=False)
+        if film is not None:
+            title = (
+                f"{push.force:g} N at {push.angle_deg:g}° for {push.duration:g} s: {result.outcome}"
+            )
+            film.save(out_dir / "filmstrip.png", title)
+        err = summary["stopping_error"]
+        step = summary["actual_step"]
+        print(
+            f"outcome={result.outcome} stopping_error="
+            f"{'n/a' if err is None else f'{err:.4f} J/kg'} actual_step="
+            f"{'n/a' if step is None else np.round(step, 3).tolist()}"
+            + (f" ({result.message.splitlines()[0]})" if result.message else "")
+        )
+        return summary
+    finally:
+        sim.close()

@@ -1,0 +1,38 @@
+"""Shared fixtures: composed configs and one settled simulation per test session."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
+
+from pushrec.config import register
+from pushrec.trial import Simulation
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+register()
+
+
+@pytest.fixture(scope="session")
+def compose_cfg() -> Callable[..., DictConfig]:
+    """Compose ``conf/config.yaml`` with overrides, as the CLI would."""
+
+    def _compose(*overrides: str) -> DictConfig:
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            return compose(config_name="config", overrides=list(overrides))
+
+    return _compose
+
+
+@pytest.fixture(scope="session")
+def sim(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
+    """The default MuJoCo simulation, settled once for the whole session."""
+    s = Simulation(compose_cfg())
+    yield s
+    s.close()

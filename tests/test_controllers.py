@@ -1,0 +1,99 @@
+"""Controller helpers: minimum-jerk paths, the swing keep-out, CoP clamping, leg IK."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_axis, rotvec
+from pushrec.controllers.swing import Quintic, SwingTrajectory
+from pushrec.trial import Simulation
+
+
+def test_quintic_meets_its_boundary_conditions() -> None:
+    q = Quintic.plan(
+        0.1,
+        0.5,
+        np.array([0.0, 1.0]),
+        np.array([1.0, -2.0]),
+        np.array([3.0, 4.0]),
+        np.array([2.0, 0.0]),
+    )
+    x, v, a = q(0.1)
+    np.testing.assert_allclose(x, [0.0, 1.0])
+    np.testing.assert_allclose(v, [1.0, -2.0])
+    np.testing.assert_allclose(a, [3.0, 4.0])
+    x, v, a = q(0.5)
+    np.testing.assert_allclose(x, [2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(v, 0.0, atol=1e-9)
+    np.testing.assert_allclose(a, 0.0, atol=1e-9)
+
+
+def _swing(target: tuple[float, float]) -> SwingTrajectory:
+    return SwingTrajectory(
+        t0=0.0,
+        start=np.array([0.0, 0.09, 0.05]),
+        target_xy=np.array(target),
+        duration=0.25,
+        clearance=0.06,
+        depth=0.03,
+        rise_fraction=0.4,
+        travel_fraction=0.85,
+        keep_out=(np.zeros(2), np.array([0.233, 0.13])),
+        crossing_distance=0.17,
+        crossing_x_fraction=0.6,
+    )
+
+
+def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None:
+    sw = _swing((0.3, 0.2))
+    p = sw(0.25)[0]
+    np.testing.assert_allclose(p, [0.3, 0.2, -0.03], atol=1e-9)
+    assert 0.0 < sw.contact_time < 0.25
+    assert sw(sw.contact_time)[0][2] <= 1e-3
+
+
+@pytest.mark.parametrize(
+    ("target", "expected"),
+    [
+        ((0.05, 0.05), (0.05, 0.13)),  # on the support foot: beside it
+        ((0.1, -0.2), (0.17, -0.2)),  # crossing through the support shin: ahead of it
+        ((0.1, -0.1), (0.233, -0.1)),  # crossing onto the support sole: ahead of it
+        ((0.3, 0.0), (0.3, 0.0)),  # a tandem step ahead is allowed
+    ],
+)
+def test_swing_target_moves_out_of_the_support_foot(target: tuple, expected: tuple) -> None:
+    np.testing.assert_allclose(_swing(target).target_xy, expected, atol=1e-9)
+
+
+def test_crossing_step_goes_ahead_before_it_goes_sideways() -> None:
+    sw = _swing((0.25, -0.2))
+    for t in np.linspace(0.0, 0.25, 200):
+        p = sw(t)[0]
+        if p[1] < 0.09 - 1e-6:  # once it moves towards the far side...
+            assert p[0] >= 0.17 - 1e-6  # ...it is clear of the support shin
+
+
+def test_clamp_to_foot() -> None:
+    half = np.array([0.1, 0.05])
+    out = clamp_to_foot(np.array([0.5, 0.01]), np.array([0.0, 0.0, 0.0]), np.eye(3), half)
+    np.testing.assert_allclose(out, [0.1, 0.01])
+    rot = rot_axis((0, 0, 1), np.pi / 2)
+    out = clamp_to_foot(np.array([0.5, 0.0]), np.zeros(3), rot, half)
+    np.testing.assert_allclose(out, [0.05, 0.0], atol=1e-12)
+
+
+def test_rotvec_inverts_rot_axis() -> None:
+    axis = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
+    np.testing.assert_allclose(rotvec(rot_axis(axis, 0.7)), 0.7 * axis, atol=1e-12)
+
+
+def test_own_kinematics_match_the_simulator(sim: Simulation) -> None:
+    kin: Kinematics = sim.kin
+    s = sim.initial_state()
+    for side in ("left", "right"):
+        pos, _ = kin.sole(s.q, side)
+        np.testing.assert_allclose(s.base_rot @ pos + s.base_pos, s.feet[side].pos, atol=1e-9)
+    np.testing.assert_allclose(s.base_rot @ kin.com(s.q) + s.base_pos, s.com, atol=1e-9)
+    q = kin.leg_ik("right", np.array([0.05, -0.1, -0.85]), np.eye(3), s.q)
+    np.testing.assert_allclose(kin.sole(q, "right")[0], [0.05, -0.1, -0.85], atol=1e-6)
