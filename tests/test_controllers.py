@@ -42,6 +42,7 @@ def _swing(target: tuple[float, float]) -> SwingTrajectory:
         keep_out=(np.zeros(2), np.array([0.233, 0.13])),
         crossing_distance=0.17,
         crossing_x_fraction=0.6,
+        retarget_tolerance=0.002,
     )
 
 

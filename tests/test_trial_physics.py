@@ -89,7 +89,7 @@ def test_undisturbed_balance_for_five_seconds(sim: Simulation) -> None:
     assert r.outcome == "stopped"
     assert r.end_time == pytest.approx(5.0, abs=0.01)
     assert np.isnan(r.decision_time)  # never needed a step
-    assert len(late) >= 240 and all(late)  # every control tick of the last second
+    assert len(late) >= 0.99 * sim.ctrl.control_hz and all(late)  # every tick of the last second
     assert max(left_forces) == 0.0  # the raised foot never touched the floor
     assert r.timeseries is not None and np.all(r.timeseries["left_force"] == 0.0)
 

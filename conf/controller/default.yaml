@@ -5,7 +5,7 @@ defaults:
   - _self_
 
 name: default
-control_hz: 250          # Hz, torque updates; the physics steps at backend.timestep
+control_hz: 200          # Hz, torque updates; the physics steps at backend.timestep
 gravity: 9.81            # m/s², the controllers' model
 
 balance:                 # support-foot balance law, shared by both control systems
@@ -35,6 +35,7 @@ swing:
   crossing_distance: 0.17  # m ahead/behind the support sole before a crossing step goes
                            # sideways (half a foot + the shin radius + 3 cm)
   crossing_x_fraction: 0.6 # a crossing step moves along x in this fraction of the travel
+  retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
   duration: 0.25         # s, decision event to the end of the swing path
 
 stepping:
@@ -52,8 +53,7 @@ stopping:
   lift_time: 0.25        # s, to lift the trailing leg
   liftoff_timeout: 0.2   # s, the trailing foot must be off the floor by then
   liftoff_height: 0.01   # m, sole height that counts as lifted off
-  trailing_hip_flexion: 15.0  # degrees the trailing thigh swings forward from touchdown
-  trailing_knee_flexion: 40.0 # degrees the trailing knee bends further
+  lift_height: 0.1       # m the trailing sole rises (relative to the torso)
   joint_limit_margin: 0.1  # rad the lifted pose keeps from the joint limits
   joint_kp: 400.0        # 1/s²
   joint_kd: 40.0         # 1/s

@@ -117,6 +117,7 @@ class SwingConfig:
     foot_clearance: float = MISSING  # m, kept between the swing and the support sole edges
     crossing_distance: float = MISSING  # m along x from the support sole before crossing over
     crossing_x_fraction: float = MISSING  # of the travel time, for the x motion of a crossing
+    retarget_tolerance: float = MISSING  # m, smaller target changes do not re-plan the path
 
 
 @dataclass
@@ -140,8 +141,7 @@ class StoppingConfig:
     lift_time: float = MISSING  # s, to lift the trailing leg
     liftoff_timeout: float = MISSING  # s, the trailing foot must have left the floor by then
     liftoff_height: float = MISSING  # m, sole height that counts as lifted off
-    trailing_hip_flexion: float = MISSING  # degrees the trailing thigh swings forward
-    trailing_knee_flexion: float = MISSING  # degrees the trailing knee bends further
+    lift_height: float = MISSING  # m the trailing sole rises (in the torso frame)
     joint_limit_margin: float = MISSING  # rad kept from the joint limits by the lifted pose
     joint_kp: float = MISSING  # 1/s², trailing-leg joint PD
     joint_kd: float = MISSING  # 1/s

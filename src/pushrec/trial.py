@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from pushrec import lipm
 from pushrec import robot as rb
 from pushrec.backends.base import Backend, Push, RobotState
-from pushrec.config import ControllerConfig, RobotConfig
+from pushrec.config import ControllerConfig, RobotConfig, TrialConfig
 from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.posture import single_leg_posture
 from pushrec.controllers.stepping import SteppingControlSystem
@@ -154,6 +154,10 @@ class Simulation:
                 f"controller.control_hz={ctrl.control_hz} does not divide the physics rate "
                 f"1/backend.timestep={1.0 / dt:g} Hz into a whole number of steps"
             )
+        trial_cfg = OmegaConf.to_object(cfg.trial)
+        assert isinstance(trial_cfg, TrialConfig)
+        self.trial_cfg = trial_cfg
+        self.lipm_height = float(cfg.measures.lipm_height)
         self.thresholds = lipm.StoppedThresholds(**OmegaConf.to_container(cfg.stopped))  # type: ignore[arg-type]
         self.learner = instantiate(cfg.learner) if cfg.learner.get("_target_") else None
         self.initial = self._settle()
@@ -222,7 +226,7 @@ class Simulation:
             return TrialResult(outcome="error", message=msg + "\n" + traceback.format_exc(limit=3))
 
     def _run(self, spec: TrialSpec, observer: Observer | None) -> TrialResult:
-        tr = self.cfg.trial
+        tr = self.trial_cfg
         be = self.backend
         be.restore(self.initial)
         t0 = be.time
@@ -232,7 +236,7 @@ class Simulation:
             be.schedule_push(Push(push.vector, point, t0 + tr.push_start, push.duration))
         stepping = self.stepping_system(spec.offset)
         stopping: StoppingControlSystem | None = None
-        top = lipm.TopOfStance(height=self.cfg.measures.lipm_height, gravity=self.ctrl.gravity)
+        top = lipm.TopOfStance(height=self.lipm_height, gravity=self.ctrl.gravity)
         monitor = lipm.StoppedStateMonitor(self.thresholds)
         rec: dict[str, list[Any]] | None = {} if spec.record else None
         res = TrialResult(outcome="timeout")
@@ -243,9 +247,8 @@ class Simulation:
             if not (np.all(np.isfinite(s.com)) and np.all(np.isfinite(s.com_vel))):
                 res.outcome, res.message = "error", "non-finite state"
                 break
-            bad = {k: v for k, v in be.warnings().items() if k != "mjWARN_CONTACTFULL"}
-            if bad:
-                res.outcome, res.message = "error", f"simulator warnings {bad}"
+            if be.unstable():
+                res.outcome, res.message = "error", f"simulator instability: {be.warnings()}"
                 break
             if lipm.has_fallen(s, tr.fall_com_height):
                 res.outcome = "fell"

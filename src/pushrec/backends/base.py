@@ -136,6 +136,10 @@ class Backend(Protocol):
         """Simulator warnings raised so far, by name (empty when none)."""
         ...
 
+    def unstable(self) -> bool:
+        """Whether the simulator flagged a numerical instability so far (cheap, per tick)."""
+        ...
+
     def render(self, *, width: int, height: int, markers: list[dict[str, object]]) -> np.ndarray:
         """An RGB frame (height, width, 3) of the robot now, with marker shapes drawn."""
         ...

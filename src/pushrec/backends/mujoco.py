@@ -76,6 +76,12 @@ class MujocoBackend:
             s: {g for g in range(m.ngeom) if m.geom_bodyid[g] == self._foot_body[s]}
             for s in rb.SIDES
         }
+        self._geom_side = {g: s for s in rb.SIDES for g in self._foot_geoms[s]}
+        self._bad = [
+            int(getattr(mujoco.mjtWarning, n))
+            for n in ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL")
+        ]
+        self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._torque_limits = m.actuator_ctrlrange[:, 1].copy()
         self._total_mass = float(m.body_subtreemass[self._torso])
         self._nv = m.nv
@@ -168,7 +174,12 @@ class MujocoBackend:
         point = d.xpos[self._torso] + rot @ self._push_point
         com = d.xipos[self._torso]
         xfrc[0:3] = self._push.force
-        xfrc[3:6] = np.cross(point - com, self._push.force)
+        r, f = point - com, self._push.force
+        xfrc[3:6] = (
+            r[1] * f[2] - r[2] * f[1],
+            r[2] * f[0] - r[0] * f[2],
+            r[0] * f[1] - r[1] * f[0],
+        )
 
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
@@ -200,27 +211,36 @@ class MujocoBackend:
     def _read_contacts(self) -> None:
         """Per-foot normal force and CoP from the constraint forces of the last step."""
         m, d = self.model, self.data
-        f6 = np.zeros(6)
-        acc = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
+        n = d.ncon
+        con = d.contact
+        geoms = con.geom.tolist()
+        pos = con.pos
+        if self._elliptic:
+            # With elliptic cones the first row of a contact's block is its normal force.
+            fns = d.efc_force[con.efc_address].tolist()
+        else:
+            f6 = np.zeros(6)
+            fns = []
+            for i in range(n):
+                mujoco.mj_contactForce(m, d, i, f6)
+                fns.append(float(f6[0]))
+        floor, owner = self._floor, self._geom_side
+        totals = {s: 0.0 for s in rb.SIDES}
+        moments = {s: np.zeros(3) for s in rb.SIDES}
         other = False
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if self._floor not in (g1, g2):
+        for i in range(n):
+            g1, g2 = geoms[i]
+            if g1 != floor and g2 != floor:
                 continue
-            g = g2 if g1 == self._floor else g1
-            mujoco.mj_contactForce(m, d, i, f6)
-            fn = float(f6[0])
-            for s in rb.SIDES:
-                if g in self._foot_geoms[s]:
-                    acc[s][0] += fn
-                    acc[s][1] = acc[s][1] + fn * c.pos
-                    break
-            else:
+            side = owner.get(g2 if g1 == floor else g1)
+            if side is None:
                 other = True
+                continue
+            totals[side] += fns[i]
+            moments[side] += fns[i] * pos[i]
         for s in rb.SIDES:
-            fn, moment = acc[s]
-            self._contact[s] = (fn, moment / fn if fn > 1e-9 else np.zeros(3))
+            fn = totals[s]
+            self._contact[s] = (fn, moments[s] / fn if fn > 1e-9 else np.zeros(3))
         self._other_contact = other
 
     # --- reading ----------------------------------------------------------------------------
@@ -306,8 +326,13 @@ class MujocoBackend:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""
-        counts = np.array([self.data.warning[i].number for i in range(len(_WARNING_NAMES))])
+        counts = [self.data.warning[i].number for i in range(len(_WARNING_NAMES))]
         return {n: int(c) for n, c in zip(_WARNING_NAMES, counts, strict=True) if c > 0}
+
+    def unstable(self) -> bool:
+        """Whether the simulator flagged a numerical instability (bad qacc, qpos or qvel)."""
+        w = self.data.warning
+        return bool(w[self._bad[0]].number or w[self._bad[1]].number or w[self._bad[2]].number)
 
     # --- pictures ---------------------------------------------------------------------------
     def render(

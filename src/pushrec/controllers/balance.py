@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec import lipm
@@ -67,30 +69,30 @@ def ground_wrench(
     """
     foot = state.feet[support]
     weight = mass * gravity
-    h = float(state.com[2] - foot.pos[2])
-    zdd = gains.height_kp * (com_height - h) - gains.height_kd * float(state.com_vel[2])
-    fz = float(
-        np.clip(
-            mass * (gravity + zdd), gains.min_normal_force * weight, gains.max_normal_force * weight
-        )
+    com, vel, w = state.com.tolist(), state.com_vel.tolist(), state.base_ang_vel.tolist()
+    fpx, fpy, fpz = foot.pos.tolist()
+    cx, cy = float(cop_xy[0]), float(cop_xy[1])
+    h = com[2] - fpz
+    zdd = gains.height_kp * (com_height - h) - gains.height_kd * vel[2]
+    fz = min(
+        max(mass * (gravity + zdd), gains.min_normal_force * weight),
+        gains.max_normal_force * weight,
     )
     # Orientation PD as a desired rate of angular momentum about the CoM.
-    err = rotvec(rot_z(yaw) @ state.base_rot.T)
-    ldot = gains.orient_kp * err - gains.orient_kd * state.base_ang_vel
-    dx, dy = cop_xy[0] - state.com[0], cop_xy[1] - state.com[1]
+    err = rotvec(rot_z(yaw) @ state.base_rot.T).tolist()
+    ldx = gains.orient_kp * err[0] - gains.orient_kd * w[0]
+    ldy = gains.orient_kp * err[1] - gains.orient_kd * w[1]
+    dx, dy = cx - com[0], cy - com[1]
     hc = max(h, 0.1)
-    fx = -(ldot[1] + dx * fz) / hc
-    fy = (ldot[0] - dy * fz) / hc
-    fxy = np.array([fx, fy])
+    fx = -(ldy + dx * fz) / hc
+    fy = (ldx - dy * fz) / hc
     cap = gains.friction * fz
-    norm = float(np.hypot(fx, fy))
+    norm = math.hypot(fx, fy)
     if norm > cap:
-        fxy *= cap / norm
-    yaw_err = float(err[2])
-    mz = gains.yaw_kp * yaw_err - gains.yaw_kd * float(state.base_ang_vel[2])
+        fx, fy = fx * cap / norm, fy * cap / norm
+    mz = gains.yaw_kp * err[2] - gains.yaw_kd * w[2]
     mz_cap = gains.friction * fz * gains.yaw_friction_radius
-    mz = float(np.clip(mz, -mz_cap, mz_cap))
-    force = np.array([fxy[0], fxy[1], fz])
-    arm = np.array([cop_xy[0] - foot.pos[0], cop_xy[1] - foot.pos[1], 0.0])
-    moment = np.cross(arm, force) + np.array([0.0, 0.0, mz])
-    return np.concatenate([force, moment])
+    mz = min(max(mz, -mz_cap), mz_cap)
+    ax, ay = cx - fpx, cy - fpy
+    # force, then moment about the sole centre: (ax, ay, 0) × f + (0, 0, m_z)
+    return np.array([fx, fy, fz, ay * fz, -ax * fz, ax * fy - ay * fx + mz])

@@ -6,6 +6,8 @@ description, no simulator), and foot geometry.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec import robot as rb
@@ -20,23 +22,24 @@ def rot_axis(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.
 
 def rot_z(angle: float) -> np.ndarray:
     """Rotation about the vertical axis."""
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def rotvec(rot: np.ndarray) -> np.ndarray:
     """Rotation vector (axis × angle, rad) of a rotation matrix."""
-    cos = np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0)
-    angle = float(np.arccos(cos))
-    w = np.array([rot[2, 1] - rot[1, 2], rot[0, 2] - rot[2, 0], rot[1, 0] - rot[0, 1]])
+    r = rot.tolist()  # plain floats: this runs every control tick
+    cos = min(1.0, max(-1.0, (r[0][0] + r[1][1] + r[2][2] - 1.0) / 2.0))
+    angle = math.acos(cos)
+    w = np.array([r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]])
     if angle < 1e-6:
         return 0.5 * w
-    return angle / (2.0 * np.sin(angle)) * w
+    return angle / (2.0 * math.sin(angle)) * w
 
 
 def yaw_of(rot: np.ndarray) -> float:
     """Heading (rad) of a frame's x axis projected on the floor."""
-    return float(np.arctan2(rot[1, 0], rot[0, 0]))
+    return math.atan2(float(rot[1, 0]), float(rot[0, 0]))
 
 
 def quat_from_rot(rot: np.ndarray) -> np.ndarray:
@@ -148,8 +151,10 @@ def clamp_to_foot(
 ) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
     yaw = yaw_of(sole_rot)
-    c, s = np.cos(yaw), np.sin(yaw)
-    d = point_xy - sole_pos[:2]
-    local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
-    local = np.clip(local, -half, half)
-    return sole_pos[:2] + np.array([c * local[0] - s * local[1], s * local[0] + c * local[1]])
+    c, s = math.cos(yaw), math.sin(yaw)
+    px, py = float(sole_pos[0]), float(sole_pos[1])
+    dx, dy = float(point_xy[0]) - px, float(point_xy[1]) - py
+    hx, hy = float(half[0]), float(half[1])
+    lx = min(hx, max(-hx, c * dx + s * dy))
+    ly = min(hy, max(-hy, -s * dx + c * dy))
+    return np.array([px + c * lx - s * ly, py + s * lx + c * ly])

@@ -100,6 +100,15 @@ class SteppingControlSystem:
             return hi
         return float(np.clip((growth - st.step_distance / r) / (growth - 1.0), lo, hi))
 
+    def _com_lead(self, state: RobotState, ttd: float) -> np.ndarray:
+        """LIPM prediction of the horizontal CoM displacement until touchdown, m."""
+        foot = state.feet[self.support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        w = lipm.omega(height, self.cfg.gravity)
+        tau = max(ttd, 0.0)
+        rel = state.com[:2] - self.cop
+        return rel * (np.cosh(w * tau) - 1.0) + state.com_vel[:2] / w * np.sinh(w * tau)
+
     def _cop(self, state: RobotState, gain: float) -> np.ndarray:
         support = state.feet[self.support]
         cop, _ = dcm_cop(
@@ -129,6 +138,7 @@ class SteppingControlSystem:
             keep_out=keep,
             crossing_distance=sw.crossing_distance,
             crossing_x_fraction=sw.crossing_x_fraction,
+            retarget_tolerance=sw.retarget_tolerance,
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
@@ -157,10 +167,11 @@ class SteppingControlSystem:
             height = reachable_com_height(
                 state,
                 side=self.free,
-                foot_xy=self.query.desired,
+                foot_xy=self.swing.target_xy,
                 nominal=st.com_height,
                 kin=self.kin,
                 reach=cfg.balance.reach,
+                lead=self._com_lead(state, self.swing.contact_time - t),
             )
             pos, vel, acc = self.swing(t)
             sw = cfg.swing

@@ -1,12 +1,12 @@
 """Stopping Control System π_stop (paper §II, assumption A2).
 
 After touchdown the new support foot modulates its Centre of Pressure with the LIPM
-capture-point law to bring the CoM to rest over it, while the trailing leg is lifted by
-flexing its hip and knee from their touchdown angles (a joint-space task: the trailing leg is
-often near straight at touchdown, where a Cartesian task is ill-posed). Hip yaw and roll keep
-their touchdown values, so crossed legs do not sweep through each other; the ankle keeps the
-sole level with the torso. It never steps again: whether that suffices is what a trial
-measures.
+capture-point law to bring the CoM to rest over it, while the trailing leg moves to the pose
+that raises its sole straight up by ``lift_height`` (solved once, by inverse kinematics at
+touchdown, and tracked as a joint-space task: the trailing leg is often near straight at
+touchdown, where a Cartesian task is ill-posed). The pose is relative to the torso, so the
+lifted foot is carried along with it, and crossed legs stay crossed. It never steps again:
+whether that suffices is what a trial measures.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
 from pushrec.controllers.balance import dcm_cop
-from pushrec.controllers.kinematics import Kinematics
+from pushrec.controllers.kinematics import Kinematics, rot_z
 from pushrec.controllers.swing import Quintic
 from pushrec.controllers.wholebody import reachable_com_height, single_support
 
@@ -52,11 +52,7 @@ class StoppingControlSystem:
         names = rb.joint_names()
         self._idx = [names.index(f"{self.trailing}_{j}") for j in rb.JOINT_TYPES]
         q0 = state.q[self._idx].copy()
-        goal = q0.copy()
-        goal[2] = q0[2] - np.radians(sp.trailing_hip_flexion)  # thigh forward
-        goal[3] = q0[3] + np.radians(sp.trailing_knee_flexion)  # knee bent further
-        goal[4] = -(goal[2] + goal[3])  # ankle pitch: sole level with the torso
-        goal[5] = -goal[1]  # ankle roll undoes the hip roll
+        goal = self._lifted_pose(state, sp.lift_height)
         lo, hi = kin.joint_ranges[self._idx].T
         goal = np.clip(goal, lo + sp.joint_limit_margin, hi - sp.joint_limit_margin)
         self._path = Quintic.plan(
@@ -64,6 +60,19 @@ class StoppingControlSystem:
         )
         self.liftoff_time: float | None = None
         self.cop = np.zeros(2)
+
+    def _lifted_pose(self, state: RobotState, lift: float) -> np.ndarray:
+        """Trailing-leg joint angles with its sole ``lift`` m higher, level, same torso pose."""
+        rot, base = state.base_rot, state.base_pos
+        sole = state.feet[self.trailing].pos + np.array([0.0, 0.0, lift])
+        target_rot = rot.T @ rot_z(self.yaw)
+        try:
+            q = self.kin.leg_ik(self.trailing, rot.T @ (sole - base), target_rot, state.q)
+        except ValueError:
+            # Out of reach (a very long step): fold the knee instead.
+            q = state.q.copy()
+            q[self._idx[3]] += 2.0 * np.arcsin(min(1.0, lift / self.kin.leg_length))
+        return q[self._idx]
 
     def _trailing_qdd(self, state: RobotState) -> np.ndarray:
         sp = self.cfg.stopping

@@ -36,6 +36,12 @@ class Quintic:
         coeffs = np.vstack([x0, v0, 0.5 * a0, c3, c4, c5])
         return cls(t0, t0 + t, coeffs)
 
+    def positions(self, ts: np.ndarray) -> np.ndarray:
+        """Positions (len(ts), d) at many times at once."""
+        s = np.clip(np.asarray(ts, dtype=float) - self.t0, 0.0, self.t1 - self.t0)[:, None]
+        c = self.coeffs
+        return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration at time t (held constant after t1)."""
         s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
@@ -76,6 +82,7 @@ class SwingTrajectory:
         keep_out: tuple[np.ndarray, np.ndarray],
         crossing_distance: float,
         crossing_x_fraction: float,
+        retarget_tolerance: float,
     ) -> None:
         self.t0 = t0
         self.duration = duration
@@ -83,6 +90,7 @@ class SwingTrajectory:
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
         self.crossing_distance = crossing_distance
         self.crossing_x_fraction = crossing_x_fraction
+        self.retarget_tolerance = retarget_tolerance
         z0 = np.array([start[2]])
         zero = np.zeros(1)
         peak = np.array([max(start[2], 0.0) + clearance])
@@ -90,7 +98,7 @@ class SwingTrajectory:
         self._rise = Quintic.plan(t0, t_peak, z0, zero, zero, peak)
         self._fall = Quintic.plan(t_peak, t0 + duration, peak, zero, zero, np.array([-depth]))
         ts = np.linspace(t_peak, t0 + duration, 200)
-        z = np.array([self._fall(t)[0][0] for t in ts])
+        z = self._fall.positions(ts)[:, 0]
         self.contact_time = float(ts[np.argmax(z <= 0.0)]) if np.any(z <= 0.0) else t0 + duration
         self.target_xy = np.full(2, np.nan)
         self._side = float(np.sign(start[1] - self.keep_centre[1])) or 1.0
@@ -130,7 +138,12 @@ class SwingTrajectory:
     def retarget(self, t: float, target_xy: np.ndarray) -> None:
         """Move the landing point; the path stays smooth from the current desired state."""
         target = self.reachable(target_xy)
-        if np.allclose(target, self.target_xy, atol=1e-6) or t >= self.t_travel:
+        moved = (
+            float(np.max(np.abs(target - self.target_xy)))
+            if self.target_xy[0] == self.target_xy[0]
+            else 1.0
+        )
+        if moved < self.retarget_tolerance or t >= self.t_travel:
             return
         self.target_xy = target
         x, vx, ax = self._x(t)
@@ -143,7 +156,7 @@ class SwingTrajectory:
             t_x = t + self.crossing_x_fraction * (self.t_travel - t)
             self._x = Quintic.plan(t, t_x, x, vx, ax, target[:1])
             ts = np.linspace(t, t_x, 50)
-            xs = np.array([self._x(tt)[0][0] for tt in ts])
+            xs = self._x.positions(ts)[:, 0]
             clear = np.abs(xs - self.keep_centre[0]) >= self.crossing_distance
             t_side = float(ts[np.argmax(clear)]) if clear.any() else t_x
         else:

@@ -87,14 +87,17 @@ def reachable_com_height(
     nominal: float,
     kin: Kinematics,
     reach: float,
+    lead: np.ndarray | None = None,
 ) -> float:
     """CoM height above the floor that lets leg ``side`` reach ``foot_xy`` (≤ ``nominal``), m.
 
     The hip may be at most ``reach · leg_length`` from the sole; the CoM keeps its current
-    height above the hip.
+    height above the hip. ``lead`` (2,) is how far the hip will have moved horizontally by the
+    time the foot gets there (e.g. the LIPM prediction of the CoM until touchdown).
     """
     hip = state.base_pos + state.base_rot @ kin.hip_offset[side]
-    d2 = float(np.sum((foot_xy - hip[:2]) ** 2))
+    hip_xy = hip[:2] if lead is None else hip[:2] + lead
+    d2 = float(np.sum((foot_xy - hip_xy) ** 2))
     hip_max = np.sqrt(max((reach * kin.leg_length) ** 2 - d2, 0.0))
     return float(min(nominal, hip_max + (state.com[2] - hip[2])))
 

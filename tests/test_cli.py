@@ -1,0 +1,67 @@
+"""The ``pushrec`` command end to end, as a user runs it."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+KEYS = (
+    "outcome",
+    "stopping_error",
+    "lipm_capture_point",
+    "desired_step",
+    "actual_step",
+    "decision_com_velocity",
+)
+
+
+def run_cli(tmp_path: Path, *overrides: str) -> tuple[Path, list[str]]:
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "pushrec.cli", f"hydra.run.dir={out}", *overrides],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    lines = proc.stdout.strip().splitlines()
+    return out, lines
+
+
+def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path) -> None:
+    out, lines = run_cli(
+        tmp_path, "experiment=trial", "push.force=350", "push.angle_deg=90", "record=true"
+    )
+    assert Path(lines[-1]) == out
+    assert lines[-2].startswith("outcome=")
+    summary = json.loads((out / "summary.json").read_text())
+    for key in KEYS:
+        assert key in summary
+    assert summary["outcome"] in ("stopped", "fell", "stepped", "timeout")
+    for key in ("lipm_capture_point", "desired_step", "actual_step"):
+        assert len(summary[key]) == 2
+    assert summary["push"] == {"force": 350.0, "angle_deg": 90.0, "duration": 0.05}
+    header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
+    for col in ("time", "phase", "com_x", "com_vel_y", "ankle_x", "cop_x", "tau_left_knee"):
+        assert col in header
+
+
+def test_undisturbed_trial_and_film_strip(tmp_path: Path) -> None:
+    out, _ = run_cli(
+        tmp_path, "push.force=0", "trial.duration=1.0", "render=true", "filmstrip.frames=4"
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "stopped"
+    assert summary["actual_step"] is None  # no step was needed
+    png = (out / "filmstrip.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(out / "filmstrip.png")
+    assert img.shape[0] > 100 and img.shape[1] > 300
+    assert img[..., :3].std() > 0.05  # a picture, not a blank canvas
