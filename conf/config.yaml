@@ -6,6 +6,7 @@ defaults:
   - controller: default
   - learner: none
   - push: single
+  - parallel: local
   - experiment: trial
   - _self_
 

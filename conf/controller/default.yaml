@@ -22,11 +22,11 @@ balance:                 # support-foot balance law, shared by both control syst
   max_normal_force: 3.0  # × weight
   contact_damping: 20.0  # 1/s
   regularization: 0.001  # Tikhonov weight of the inverse-dynamics solve
-  reach: 0.96            # fraction of the leg length a leg may extend to
+  reach: 0.94            # fraction of the leg length a leg may extend to
 
 swing:
   clearance: 0.06        # m above the start height
-  depth: 0.03            # m below the floor at the end of the path
+  depth: 0.02            # m below the floor at the end of the path
   rise_fraction: 0.4
   travel_fraction: 0.85
   touchdown_force: 5.0   # N

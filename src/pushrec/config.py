@@ -8,10 +8,12 @@ types, so a misspelt key fails at start with its name. Fields have no defaults o
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any, Optional, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+T = TypeVar("T")
 
 
 @dataclass
@@ -240,6 +242,22 @@ class ExperimentConfig:
 
 
 @dataclass
+class ParallelConfig:
+    """joblib settings."""
+
+    n_jobs: int = MISSING  # processes, -1 for all cores
+    batch_size: int = MISSING  # trials per task
+
+
+@dataclass
+class GridConfig:
+    """An offset grid around the LIPM point."""
+
+    n: int = MISSING  # points per axis
+    span: float = MISSING  # m
+
+
+@dataclass
 class Config:
     """The whole composed config."""
 
@@ -249,6 +267,8 @@ class Config:
     learner: Any = MISSING
     push: PushConfig = MISSING
     experiment: ExperimentConfig = MISSING
+    parallel: ParallelConfig = MISSING
+    grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     seed: int = MISSING
     record: bool = MISSING
     render: bool = MISSING
@@ -268,12 +288,10 @@ def register() -> ConfigStore:
     return cs
 
 
-def as_dict(node: Any) -> dict[str, Any]:
-    """Resolve an OmegaConf node (or pass a dict through) to plain Python containers."""
-    from omegaconf import DictConfig, OmegaConf
+def to_schema(node: Any, schema: type[T]) -> T:
+    """A config node (structured or plain) as an instance of its schema dataclass."""
+    from omegaconf import OmegaConf
 
-    if isinstance(node, DictConfig):
-        out = OmegaConf.to_container(node, resolve=True)
-        assert isinstance(out, dict)
-        return out  # type: ignore[return-value]
-    return dict(node)
+    obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
+    assert isinstance(obj, schema)
+    return obj

@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from pushrec import lipm
 from pushrec import robot as rb
 from pushrec.backends.base import Backend, Push, RobotState
-from pushrec.config import ControllerConfig, RobotConfig, TrialConfig
+from pushrec.config import ControllerConfig, RobotConfig, TrialConfig, to_schema
 from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.posture import single_leg_posture
 from pushrec.controllers.stepping import SteppingControlSystem
@@ -139,12 +139,8 @@ class Simulation:
 
     def __init__(self, cfg: DictConfig) -> None:
         self.cfg = cfg
-        robot_cfg = OmegaConf.to_object(cfg.robot)
-        assert isinstance(robot_cfg, RobotConfig)
-        self.desc = rb.describe(robot_cfg)
-        ctrl = OmegaConf.to_object(cfg.controller)
-        assert isinstance(ctrl, ControllerConfig)
-        self.ctrl = ctrl
+        self.desc = rb.describe(to_schema(cfg.robot, RobotConfig))
+        self.ctrl = ctrl = to_schema(cfg.controller, ControllerConfig)
         self.kin = Kinematics(self.desc)
         self.backend: Backend = instantiate(cfg.backend, robot=self.desc)
         dt = self.backend.timestep
@@ -154,9 +150,7 @@ class Simulation:
                 f"controller.control_hz={ctrl.control_hz} does not divide the physics rate "
                 f"1/backend.timestep={1.0 / dt:g} Hz into a whole number of steps"
             )
-        trial_cfg = OmegaConf.to_object(cfg.trial)
-        assert isinstance(trial_cfg, TrialConfig)
-        self.trial_cfg = trial_cfg
+        self.trial_cfg = to_schema(cfg.trial, TrialConfig)
         self.lipm_height = float(cfg.measures.lipm_height)
         self.thresholds = lipm.StoppedThresholds(**OmegaConf.to_container(cfg.stopped))  # type: ignore[arg-type]
         self.learner = instantiate(cfg.learner) if cfg.learner.get("_target_") else None
