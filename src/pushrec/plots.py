@@ -24,13 +24,15 @@ def capture_grid_figure(
     foot_size: tuple[float, float],
     title: str,
     path: Path,
-    arrow_scale: float = 0.5,
+    position_scale: float = 0.5,
+    velocity_scale: float = 0.05,
 ) -> Path:
     """Fig. 2: the outcome of stepping to every offset of one push's grid.
 
     Pink circles: capture points. Elsewhere, from each desired step location, a red arrow shows
-    the support ankle → CoM vector and a green one the CoM velocity (×``arrow_scale`` s) at the
-    top of stance. The black-and-white target is the CoM's ground projection at the (last)
+    the support ankle → CoM vector and a green one the CoM velocity at the
+    top of stance, scaled by ``position_scale`` and ``velocity_scale`` (s) so that neighbours'
+    arrows stay apart. The black-and-white target is the CoM's ground projection at the (last)
     query, the blue rectangle the stance foot, the cross the LIPM capture point (grid centre).
     """
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
@@ -53,8 +55,8 @@ def capture_grid_figure(
             continue
         ax.plot(*p, markers.get(r.outcome, "."), ms=3, color="0.4")
         if np.all(np.isfinite(r.top_of_stance_com)) and np.all(np.isfinite(r.actual_step)):
-            rel = r.top_of_stance_com[:2] - r.actual_step
-            vel = r.top_of_stance_com_vel[:2] * arrow_scale
+            rel = (r.top_of_stance_com[:2] - r.actual_step) * position_scale
+            vel = r.top_of_stance_com_vel[:2] * velocity_scale
             ax.arrow(*p, *rel, color="red", width=0.002, head_width=0.01, length_includes_head=True)
             ax.arrow(
                 *p, *vel, color="green", width=0.002, head_width=0.01, length_includes_head=True
@@ -64,8 +66,8 @@ def capture_grid_figure(
     ax.plot(*decision_com[:2], "o", ms=3, color="k")
     ax.plot(*lipm_point, "+", ms=14, color="k", mew=1.5)
     ax.plot([], [], "o", color="hotpink", mec="k", label="capture point")
-    ax.plot([], [], "-", color="red", label="top of stance: ankle → CoM")
-    ax.plot([], [], "-", color="green", label=f"top of stance: CoM velocity × {arrow_scale:g} s")
+    ax.plot([], [], "-", color="red", label=f"top of stance: ankle → CoM × {position_scale:g}")
+    ax.plot([], [], "-", color="green", label=f"top of stance: CoM velocity × {velocity_scale:g} s")
     ax.plot([], [], "+", color="k", label="LIPM capture point")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, forward)")

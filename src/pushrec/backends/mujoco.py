@@ -250,42 +250,45 @@ class MujocoBackend:
         m, d = self.model, self.data
         mujoco.mj_subtreeVel(m, d)
         t = self.time
-        com = d.subtree_com[self._torso].copy()
-        com_vel = d.subtree_linvel[self._torso].copy()
-        angmom = d.subtree_angmom[self._torso].copy()
-        if self._prev is not None and t > self._prev[0]:
-            dt = t - self._prev[0]
-            self._acc = ((com_vel - self._prev[1]) / dt, (angmom - self._prev[2]) / dt)
+        b = self._torso
+        com = d.subtree_com[b].copy()
+        com_vel = d.subtree_linvel[b].copy()
+        angmom = d.subtree_angmom[b].copy()
+        prev = self._prev
+        if prev is not None and t > prev[0]:
+            inv = 1.0 / (t - prev[0])
+            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
         self._prev = (t, com_vel, angmom)
-        base_rot = d.xmat[self._torso].reshape(3, 3).copy()
-        vel6 = np.zeros(6)
+        base_rot = d.xmat[b].reshape(3, 3).copy()
+        qpos, qvel = d.qpos, d.qvel
+        site_xpos, site_xmat = d.site_xpos, d.site_xmat
         feet = {}
-        for s in rb.SIDES:
-            sid = self._sole[s]
+        for s, sid in self._sole.items():
+            vel6 = np.empty(6)
             mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
             fn, cop = self._contact[s]
-            pos = d.site_xpos[sid].copy()
+            pos = site_xpos[sid].copy()
             feet[s] = FootState(
                 pos=pos,
-                rot=d.site_xmat[sid].reshape(3, 3).copy(),
-                lin_vel=vel6[3:6].copy(),
-                ang_vel=vel6[0:3].copy(),
+                rot=site_xmat[sid].reshape(3, 3).copy(),
+                lin_vel=vel6[3:6],
+                ang_vel=vel6[0:3],
                 normal_force=fn,
-                cop=cop if fn > 0 else pos.copy(),
+                cop=cop if fn > 0 else pos,
             )
         return RobotState(
             time=t,
             com=com,
             com_vel=com_vel,
-            com_acc=self._acc[0].copy(),
+            com_acc=self._acc[0],
             angmom=angmom,
-            angmom_rate=self._acc[1].copy(),
-            base_pos=d.qpos[0:3].copy(),
+            angmom_rate=self._acc[1],
+            base_pos=qpos[0:3].copy(),
             base_rot=base_rot,
-            base_lin_vel=d.qvel[0:3].copy(),
-            base_ang_vel=base_rot @ d.qvel[3:6],
-            q=d.qpos[self._qadr].copy(),
-            qd=d.qvel[self._vadr].copy(),
+            base_lin_vel=qvel[0:3].copy(),
+            base_ang_vel=base_rot @ qvel[3:6],
+            q=qpos[self._qadr],
+            qd=qvel[self._vadr],
             feet=feet,
             other_contact=self._other_contact,
         )

@@ -69,13 +69,14 @@ def support_torques(
         assert free_acc is not None, "give free_acc or free_qdd"
         a[12:18] = jf
         b[12:18] = free_acc - dyn.foot_jacdot_v[free]
-    # Scale the base rows to unit size so the regularisation weighs all rows alike.
-    scale = 1.0 / max(float(np.abs(m[0:N_BASE]).max()), 1e-9)
+    # Scale the base rows (mass-sized) to unit size so the regularisation weighs rows alike.
+    scale = 1.0 / dyn.total_mass
     a[0:N_BASE] *= scale
     b[0:N_BASE] *= scale
-    lhs = a.T @ a
-    lhs[np.diag_indices(nv)] += regularization**2
-    vdot = np.linalg.solve(lhs, a.T @ b)
+    at = a.T
+    lhs = at @ a
+    lhs.flat[:: nv + 1] += regularization**2
+    vdot = np.linalg.solve(lhs, at @ b)
     return m[N_BASE:] @ vdot + dyn.bias[N_BASE:] - jc[:, N_BASE:].T @ wrench
 
 
