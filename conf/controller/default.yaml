@@ -5,12 +5,12 @@ defaults:
   - _self_
 
 name: default
-control_hz: 200          # Hz, torque updates; the physics steps at backend.timestep
+control_hz: 100          # Hz, torque updates; the physics steps at backend.timestep
 gravity: 9.81            # m/s², the controllers' model
 
 balance:                 # support-foot balance law, shared by both control systems
-  height_kp: 100.0       # 1/s²
-  height_kd: 20.0        # 1/s
+  height_kp: 60.0       # 1/s²
+  height_kd: 15.0        # 1/s
   orient_kp: 400.0       # N·m/rad, torso attitude
   orient_kd: 40.0        # N·m·s/rad
   yaw_kp: 100.0          # N·m/rad
@@ -18,7 +18,7 @@ balance:                 # support-foot balance law, shared by both control syst
   friction: 0.7          # assumed friction coefficient (the floor's is 1.0)
   yaw_friction_radius: 0.03   # m
   cop_margin: 0.01       # m from the sole edge
-  min_normal_force: 0.1  # × weight
+  min_normal_force: 0.5  # × weight
   max_normal_force: 3.0  # × weight
   contact_damping: 20.0  # 1/s
   regularization: 0.001  # Tikhonov weight of the inverse-dynamics solve
