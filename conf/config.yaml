@@ -44,7 +44,7 @@ filmstrip:
   columns: 6
   width: 320             # px per frame
   height: 400
-  camera: {distance: 2.6, azimuth: 135.0, elevation: -12.0}
+  camera: {distance: 3.0, azimuth: 135.0, elevation: -10.0, lookat_height: 0.7}
 
 hydra:
   run:

@@ -219,6 +219,7 @@ class CameraConfig:
     distance: float = MISSING  # m
     azimuth: float = MISSING  # degrees
     elevation: float = MISSING  # degrees
+    lookat_height: float = MISSING  # m, the camera follows the CoM at this height
 
 
 @dataclass

@@ -75,7 +75,7 @@ class FilmstripRecorder:
                 }
             )
         cam = self.cfg.camera
-        lookat = np.array([state.com[0], state.com[1], 0.55])
+        lookat = np.array([state.com[0], state.com[1], cam.lookat_height])
         self.frames.append(
             self.backend.render(
                 width=self.cfg.width,
