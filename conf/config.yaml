@@ -38,6 +38,15 @@ step:                    # Desired Step Location Calculator
   freeze: 0.1            # s before the planned touchdown, no more queries
   offset: null           # [dx, dy] m: a fixed offset instead of the learner
 
+cache:                   # the results store shared by all runs (finished trials are re-used)
+  enabled: true
+  dir: outputs/cache
+
+evaluate:
+  oracle: false          # also sweep an offset grid per test push: what is possible at all
+  oracle_grid: null      # {n, span}; the learning experiments default it to their training grid
+  figure_push: [350.0, 0.0]     # [force N, direction deg] of the training push drawn in Fig. 2
+
 filmstrip:
   frame_interval: 0.04   # s between frames (paper Fig. 1)
   frames: 12

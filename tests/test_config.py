@@ -12,7 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pushrec import robot as rb
 from pushrec.config import RobotConfig
-from pushrec.learners.base import Learner
+from pushrec.learners.base import Learner, build
 from pushrec.trial import Simulation
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -36,7 +36,7 @@ def test_every_option_of_every_group_composes(
 
 @pytest.mark.parametrize("name", options("learner"))
 def test_every_learner_instantiates(compose_cfg: Callable[..., DictConfig], name: str) -> None:
-    learner = instantiate(compose_cfg(f"learner={name}").learner)
+    learner = build(compose_cfg(f"learner={name}").learner)
     assert isinstance(learner, Learner)
 
 

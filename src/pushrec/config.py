@@ -173,6 +173,46 @@ class PushConfig:
 
 
 @dataclass
+class GridConfig:
+    """An offset grid around the LIPM point."""
+
+    n: int = MISSING  # points per axis
+    span: float = MISSING  # m
+
+
+@dataclass
+class RangeConfig:
+    """``count`` evenly spaced values from ``min`` to ``max`` inclusive."""
+
+    min: float = MISSING
+    max: float = MISSING
+    count: int = MISSING
+
+
+@dataclass
+class PushGridConfig:
+    """Pushes on a grid: forces × directions (evenly over a circle or an arc)."""
+
+    forces: RangeConfig = field(default_factory=RangeConfig)  # N
+    directions: int = MISSING  # evenly spaced over [first_direction, first_direction + 360)
+    first_direction: float = MISSING  # degrees
+
+
+@dataclass
+class OfflineProtocolConfig:
+    """The paper's off-line protocol (§IV-B).
+
+    A training grid of pushes with an offset grid per push, and a finer test grid.
+    """
+
+    duration: float = MISSING  # s
+    point: list[float] = MISSING  # m, torso frame, relative to the torso CoM
+    train: PushGridConfig = field(default_factory=PushGridConfig)
+    offsets: GridConfig = field(default_factory=lambda: GridConfig())
+    test: PushGridConfig = field(default_factory=PushGridConfig)
+
+
+@dataclass
 class TrialConfig:
     """Initial state, push timing and end conditions of a trial."""
 
@@ -251,11 +291,20 @@ class ParallelConfig:
 
 
 @dataclass
-class GridConfig:
-    """An offset grid around the LIPM point."""
+class CacheConfig:
+    """The shared results store."""
 
-    n: int = MISSING  # points per axis
-    span: float = MISSING  # m
+    enabled: bool = MISSING
+    dir: str = MISSING  # folder of trials.sqlite
+
+
+@dataclass
+class EvaluateConfig:
+    """Test-time options of the learning experiments."""
+
+    oracle: bool = MISSING
+    oracle_grid: Optional[GridConfig] = MISSING  # noqa: UP045 - None outside learning runs
+    figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
 
 
 @dataclass
@@ -266,7 +315,7 @@ class Config:
     robot: RobotConfig = MISSING
     controller: ControllerConfig = MISSING
     learner: Any = MISSING
-    push: PushConfig = MISSING
+    push: Any = MISSING  # PushConfig or a protocol (each YAML names its schema)
     experiment: ExperimentConfig = MISSING
     parallel: ParallelConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
@@ -278,6 +327,8 @@ class Config:
     measures: MeasuresConfig = field(default_factory=MeasuresConfig)
     step: StepConfig = field(default_factory=StepConfig)
     filmstrip: FilmstripConfig = field(default_factory=FilmstripConfig)
+    cache: CacheConfig = field(default_factory=CacheConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 
 
 def register() -> ConfigStore:
@@ -285,6 +336,8 @@ def register() -> ConfigStore:
     cs = ConfigStore.instance()
     cs.store(group="robot", name="base_robot", node=RobotConfig)
     cs.store(group="controller", name="base_controller", node=ControllerConfig)
+    cs.store(group="push", name="base_push", node=PushConfig)
+    cs.store(group="push", name="base_offline", node=OfflineProtocolConfig)
     cs.store(name="base_config", node=Config)
     return cs
 

@@ -79,3 +79,105 @@ def capture_grid_figure(
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def offset_fit_figure(
+    theta: np.ndarray,
+    offsets: np.ndarray,
+    *,
+    predicted: np.ndarray,
+    curves: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
+    outliers: dict[str, np.ndarray] | None,
+    title: str,
+    path: Path,
+) -> Path:
+    """Fig. 3: measured offsets against the CoM velocity angle at the decision event.
+
+    The offsets are the capture-region centroids; angle left, magnitude right, with the
+    learner's fit.
+
+    Args:
+        theta: (n,) CoM velocity angle of each training push, degrees.
+        offsets: (n, 2) measured offsets, m.
+        predicted: (n, 2) the learner's offsets at the same decision states.
+        curves: optional (θ grid, magnitude, angle in degrees) of a curve fit.
+        outliers: optional masks ``{"magnitude": …, "angle": …}`` of points the fit dropped.
+        title: figure title.
+        path: PNG to write.
+    """
+    ang = np.degrees(np.arctan2(offsets[:, 1], offsets[:, 0]))
+    mag = np.hypot(offsets[:, 0], offsets[:, 1])
+    p_ang = np.degrees(np.arctan2(predicted[:, 1], predicted[:, 0]))
+    p_mag = np.hypot(predicted[:, 0], predicted[:, 1])
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, y, py, key, label in (
+        (axes[0], ang, p_ang, "angle", "offset angle (deg)"),
+        (axes[1], mag, p_mag, "magnitude", "offset magnitude (m)"),
+    ):
+        out = outliers.get(key) if outliers else None
+        inl = np.ones(len(theta), dtype=bool) if out is None else ~out
+        ax.plot(theta[inl], y[inl], "o", color="tab:blue", ms=5, label="measured")
+        if out is not None and out.any():
+            ax.plot(theta[out], y[out], "x", color="tab:red", ms=7, label="outlier (not fitted)")
+        ax.plot(theta, py, "+", color="k", ms=7, label="learner at the same states")
+        if curves is not None:
+            grid, c_mag, c_ang = curves
+            ax.plot(grid, c_ang if key == "angle" else c_mag, "-", color="tab:orange", label="fit")
+        ax.set_xlabel("CoM velocity angle at the decision event (deg)")
+        ax.set_ylabel(label)
+        ax.set_xlim(-180, 180)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(-180, 180)
+    axes[1].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def stopping_error_figure(
+    forces: np.ndarray,
+    angles: np.ndarray,
+    errors: dict[str, np.ndarray],
+    stops: dict[str, np.ndarray],
+    *,
+    title: str,
+    path: Path,
+) -> Path:
+    """Fig. 4: stopping error of every test push, one panel per calculator, one colour scale.
+
+    Args:
+        forces: (F,) push magnitudes, N.
+        angles: (A,) push directions, degrees.
+        errors: panel name → (F, A) stopping error, J/kg (NaN: no stopping stance).
+        stops: panel name → (F, A) booleans, pushes that ended in a Stopped State (dots).
+        title: figure title.
+        path: PNG to write.
+    """
+    from matplotlib.colors import LogNorm
+
+    finite = np.concatenate([e[np.isfinite(e)].ravel() for e in errors.values()] + [np.ones(1)])
+    vmin = max(float(finite[finite > 0].min()) if (finite > 0).any() else 1e-4, 1e-4)
+    norm = LogNorm(vmin=vmin, vmax=max(float(finite.max()), vmin * 10))
+    fig, axes = plt.subplots(1, len(errors), figsize=(5.5 * len(errors), 4), squeeze=False)
+    im = None
+    for ax, (name, e) in zip(axes[0], errors.items(), strict=True):
+        im = ax.pcolormesh(
+            angles, forces, np.ma.masked_invalid(e), norm=norm, cmap="viridis", shading="nearest"
+        )
+        fy, ax_ = np.nonzero(stops[name])
+        ax.plot(angles[ax_], forces[fy], "o", color="hotpink", mec="k", ms=6, label="stopped")
+        ms = float(np.nanmean(e**2)) if np.isfinite(e).any() else float("nan")
+        ax.set_title(
+            f"{name}: {int(stops[name].sum())}/{e.size} stopped, mean E² = {ms:.4f} J²/kg²",
+            fontsize=9,
+        )
+        ax.set_xlabel("push direction (deg)")
+        ax.set_ylabel("push force (N, 0.05 s)")
+    assert im is not None
+    fig.colorbar(im, ax=axes[0].tolist(), label="stopping error E (J/kg)")
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path

@@ -1,8 +1,32 @@
-"""Push protocols and offset grids (the paper's §IV-B grids)."""
+"""Push protocols and offset grids (the paper's §IV-B grids). All deterministic."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from pushrec.config import PushGridConfig, RangeConfig
+from pushrec.trial import PushSpec
+
+
+def values(r: RangeConfig) -> np.ndarray:
+    """``count`` evenly spaced values from ``min`` to ``max`` inclusive."""
+    if r.count < 1:
+        raise ValueError(f"a range needs count >= 1, got {r.count}")
+    return np.linspace(r.min, r.max, r.count) if r.count > 1 else np.array([r.min])
+
+
+def push_grid(
+    grid: PushGridConfig, *, duration: float, point: tuple[float, float, float]
+) -> list[PushSpec]:
+    """Forces × directions, force-major; directions evenly over a full turn."""
+    if grid.directions < 1:
+        raise ValueError(f"a push grid needs directions >= 1, got {grid.directions}")
+    angles = grid.first_direction + 360.0 * np.arange(grid.directions) / grid.directions
+    return [
+        PushSpec(force=float(f), angle_deg=float(a), duration=duration, point=point)
+        for f in values(grid.forces)
+        for a in angles
+    ]
 
 
 def offset_grid(n: int, span: float) -> np.ndarray:
@@ -14,6 +38,7 @@ def offset_grid(n: int, span: float) -> np.ndarray:
     if n < 1 or span < 0:
         raise ValueError(f"offset grid needs n >= 1 and span >= 0, got n={n}, span={span}")
     axis = np.linspace(-span, span, n) if n > 1 else np.zeros(1)
+    axis[np.isclose(axis, 0.0, atol=1e-12)] = 0.0  # an exact zero: the LIPM point itself
     gx, gy = np.meshgrid(axis, axis, indexing="xy")
     return np.column_stack([gx.ravel(), gy.ravel()])
 

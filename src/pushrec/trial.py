@@ -28,6 +28,7 @@ from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.posture import single_leg_posture
 from pushrec.controllers.stepping import SteppingControlSystem
 from pushrec.controllers.stopping import StoppingControlSystem
+from pushrec.learners import base as learners
 from pushrec.step_location import DecisionState, StepLocationCalculator
 
 OUTCOMES = ("stopped", "fell", "stepped", "timeout", "error")
@@ -67,6 +68,7 @@ class TrialSpec:
 
     push: PushSpec
     offset: tuple[float, float] | None = None  # fixed step offset (m); None: the learner's
+    learner_key: str = ""  # fingerprint of the learner when offset is None (store key)
     record: bool = False  # keep the time series
 
 
@@ -153,7 +155,7 @@ class Simulation:
         self.trial_cfg = to_schema(cfg.trial, TrialConfig)
         self.lipm_height = float(cfg.measures.lipm_height)
         self.thresholds = lipm.StoppedThresholds(**OmegaConf.to_container(cfg.stopped))  # type: ignore[arg-type]
-        self.learner = instantiate(cfg.learner) if cfg.learner.get("_target_") else None
+        self.learner = learners.build(cfg.learner)
         self.initial = self._settle()
 
     def _calculator(self, offset: tuple[float, float] | None) -> StepLocationCalculator:

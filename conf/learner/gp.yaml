@@ -1,0 +1,16 @@
+# scikit-learn Gaussian process regression: decision-state features → offset (dx, dy).
+_target_: pushrec.learners.sklearn.SklearnOffset
+features: [velocity_angle_cos, velocity_angle_sin, com_speed, lipm_x, lipm_y]
+regressor:
+  _target_: sklearn.gaussian_process.GaussianProcessRegressor
+  kernel:
+    _target_: sklearn.gaussian_process.kernels.Sum
+    k1:
+      _target_: sklearn.gaussian_process.kernels.Product
+      k1: {_target_: sklearn.gaussian_process.kernels.ConstantKernel, constant_value: 0.01}
+      k2: {_target_: sklearn.gaussian_process.kernels.RBF, length_scale: 1.0}
+    k2: {_target_: sklearn.gaussian_process.kernels.WhiteKernel, noise_level: 0.001}
+  normalize_y: true
+  n_restarts_optimizer: 2
+  random_state: 0
+load: null

@@ -1,0 +1,19 @@
+# A small off-line protocol for tests and CI: 2 × 2 training pushes on a 5 × 5 grid (100
+# trials), 2 × 4 test pushes. Its trials include both stopped and fallen outcomes.
+defaults:
+  - base_offline
+  - _self_
+
+duration: 0.05
+point: [0.0, 0.0, 0.0]
+train:
+  forces: {min: 150.0, max: 350.0, count: 2}
+  directions: 2
+  first_direction: 0.0
+offsets:
+  n: 5
+  span: 0.15
+test:
+  forces: {min: 150.0, max: 350.0, count: 2}
+  directions: 4
+  first_direction: 0.0

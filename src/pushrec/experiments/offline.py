@@ -1,0 +1,310 @@
+"""``experiment=offline``: the paper's off-line learning (§IV-B) and its test (§V-A).
+
+1. Training sweep: every training push stepped to every offset of the grid around the LIPM
+   point (trials from the shared results store are re-used).
+2. Per push, the capture region (offsets that stopped) and its centroid → the target offset;
+   the learner fits the decision state (of the push's zero-offset trial) → that offset. The
+   learner sees decision states only, never the push.
+3. Test: every test push with pure LIPM and with the learned calculator; the pushes that are
+   not training pushes are also reported on their own (``test.heldout``); the paired outcomes
+   give an exact McNemar test. ``evaluate.oracle=true`` also sweeps a grid per test push.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from pushrec import evaluation as ev
+from pushrec import plots
+from pushrec.config import OfflineProtocolConfig, to_schema
+from pushrec.learners.base import OffsetSample, build, fingerprint
+from pushrec.parallel import Sweep, map_trials
+from pushrec.protocols import offset_grid, push_grid
+from pushrec.store import TrialStore
+from pushrec.trial import PushSpec, TrialResult, TrialSpec
+
+
+def open_store(cfg: DictConfig) -> TrialStore | None:
+    """The shared results store, or None with ``cache.enabled=false``."""
+    if not cfg.cache.enabled:
+        return None
+    return TrialStore(Path(str(cfg.cache.dir)) / "trials.sqlite")
+
+
+def _pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
+    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    grid = proto.train if which == "train" else proto.test
+    return push_grid(grid, duration=proto.duration, point=point)
+
+
+def _key(p: PushSpec) -> tuple[float, float]:
+    return (round(p.force, 6), round(p.angle_deg % 360.0, 6))
+
+
+def _sweep(
+    cfg: DictConfig, specs: list[TrialSpec], store: TrialStore | None, desc: str, **kw: Any
+) -> Sweep:
+    par = cfg.parallel
+    return map_trials(
+        cfg,
+        specs,
+        n_jobs=int(par.n_jobs),
+        batch_size=int(par.batch_size),
+        store=store,
+        desc=desc,
+        **kw,
+    )
+
+
+def train(
+    cfg: DictConfig, proto: OfflineProtocolConfig, store: TrialStore | None
+) -> dict[str, Any]:
+    """The training sweep and the learning samples (one per push with a capture point)."""
+    pushes = _pushes(proto, "train")
+    offsets = offset_grid(proto.offsets.n, proto.offsets.span)
+    nominal = _sweep(
+        cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in pushes], store, "train: LIPM"
+    )
+    specs = [TrialSpec(push=p, offset=(float(dx), float(dy))) for p in pushes for dx, dy in offsets]
+    grid = _sweep(cfg, specs, store, "train: offset grid")
+    n = len(offsets)
+    samples: list[OffsetSample] = []
+    per_push = []
+    for i, p in enumerate(pushes):
+        block = grid.results[i * n : (i + 1) * n]
+        centroid = ev.capture_centroid(offsets, block)
+        decision = nominal.results[i].decision
+        per_push.append((p, block, centroid, nominal.results[i]))
+        if centroid is not None and decision is not None:
+            samples.append(OffsetSample(decision=decision, offset=centroid))
+    return {
+        "pushes": pushes,
+        "offsets": offsets,
+        "per_push": per_push,
+        "samples": samples,
+        "simulated": grid.simulated,
+        "reused": grid.reused,
+        "trials": len(specs),
+    }
+
+
+def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
+    """Train, fit, test; write summary.json, the tables, the learner and Figs. 2–4."""
+    proto = to_schema(cfg.push, OfflineProtocolConfig)
+    store = open_store(cfg)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        tr = train(cfg, proto, store)
+        learner = build(cfg.learner)
+        if learner is None:
+            raise ValueError("experiment=offline needs a learner (learner=none is pure LIPM)")
+        if hasattr(learner, "fit") and not cfg.learner.get("load"):
+            learner.fit(tr["samples"])
+        learner.save(out_dir / "learner.pkl")
+        test_pushes = _pushes(proto, "test")
+        lkey = fingerprint(learner)
+        lipm_sweep = _sweep(
+            cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in test_pushes], store, "test: LIPM"
+        )
+        learned_sweep = _sweep(
+            cfg,
+            [TrialSpec(push=p, offset=None, learner_key=lkey) for p in test_pushes],
+            store,
+            "test: learned",
+            learner=learner,
+        )
+        summary = _summary(cfg, tr, test_pushes, lipm_sweep, learned_sweep)
+        if cfg.evaluate.oracle:
+            summary.update(_oracle(cfg, test_pushes, learned_sweep.results, store))
+        _write_tables(out_dir, tr, test_pushes, lipm_sweep.results, learned_sweep.results)
+        _figures(cfg, out_dir, tr, learner, test_pushes, lipm_sweep.results, learned_sweep.results)
+    finally:
+        if store is not None:
+            store.close()
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    n, p = summary["test.trials"], summary["test.mcnemar_p"]
+    lipm = f"{summary['test.lipm.stopped']}/{n} (E² {summary['test.lipm.mse_stopping_error']:.4f})"
+    mse = summary["test.learned.mse_stopping_error"]
+    lrn = f"{summary['test.learned.stopped']}/{n} (E² {mse:.4f})"
+    print(f"learner={summary['learner']} stopped: LIPM {lipm}, learned {lrn}, McNemar p={p:.3g}")
+    return summary
+
+
+def _summary(
+    cfg: DictConfig,
+    tr: dict[str, Any],
+    test_pushes: list[PushSpec],
+    lipm_sweep: Sweep,
+    learned_sweep: Sweep,
+) -> dict[str, Any]:
+    lipm, learned = lipm_sweep.results, learned_sweep.results
+    train_keys = {_key(p) for p in tr["pushes"]}
+    held = [i for i, p in enumerate(test_pushes) if _key(p) not in train_keys]
+    p, only_learned, only_lipm = ev.mcnemar_exact(
+        [r.outcome == "stopped" for r in learned], [r.outcome == "stopped" for r in lipm]
+    )
+    return {
+        "experiment": "offline",
+        "learner": str(cfg.learner.get("_target_")),
+        "train.pushes": len(tr["pushes"]),
+        "train.trials": tr["trials"],
+        "train.pushes_with_capture_point": len(tr["samples"]),
+        "train.simulated": tr["simulated"],
+        "train.reused": tr["reused"],
+        "test.trials": len(test_pushes),
+        "test.simulated": lipm_sweep.simulated + learned_sweep.simulated,
+        "test.reused": lipm_sweep.reused + learned_sweep.reused,
+        "test.lipm.stopped": ev.stopped(lipm),
+        "test.lipm.mse_stopping_error": ev.mse_stopping_error(lipm),
+        "test.lipm.no_stance": ev.no_stance(lipm),
+        "test.learned.stopped": ev.stopped(learned),
+        "test.learned.mse_stopping_error": ev.mse_stopping_error(learned),
+        "test.learned.no_stance": ev.no_stance(learned),
+        "test.heldout.pushes": len(held),
+        "test.heldout.lipm.stopped": ev.stopped([lipm[i] for i in held]),
+        "test.heldout.learned.stopped": ev.stopped([learned[i] for i in held]),
+        "test.mcnemar_p": p,
+        "test.mcnemar_only_learned": only_learned,
+        "test.mcnemar_only_lipm": only_lipm,
+        "test.step_error_mean": ev.step_error_mean(learned),
+        "test.lipm.step_error_mean": ev.step_error_mean(lipm),
+    }
+
+
+def _oracle(
+    cfg: DictConfig,
+    test_pushes: list[PushSpec],
+    learned: list[TrialResult],
+    store: TrialStore | None,
+) -> dict[str, Any]:
+    """Best possible on a grid: which test pushes have any capture point on it."""
+    g = cfg.evaluate.oracle_grid
+    offsets = offset_grid(int(g.n), float(g.span))
+    specs = [
+        TrialSpec(push=p, offset=(float(dx), float(dy))) for p in test_pushes for dx, dy in offsets
+    ]
+    sweep = _sweep(cfg, specs, store, "oracle grid")
+    n = len(offsets)
+    any_stop = [ev.stopped(sweep.results[i * n : (i + 1) * n]) > 0 for i in range(len(test_pushes))]
+    beyond = sum(r.outcome == "stopped" and not a for r, a in zip(learned, any_stop, strict=True))
+    return {
+        "test.oracle.stopped": int(sum(any_stop)),
+        "test.oracle.grid": f"{int(g.n)}x{int(g.n)} ±{float(g.span):g} m",
+        "test.learned_beyond_oracle": int(beyond),
+        "test.oracle.simulated": sweep.simulated,
+    }
+
+
+def _row(prefix: str, r: TrialResult) -> dict[str, Any]:
+    return {
+        f"{prefix}outcome": r.outcome,
+        f"{prefix}stopping_error": r.stopping_error,
+        f"{prefix}lipm_x": r.lipm_capture_point[0],
+        f"{prefix}lipm_y": r.lipm_capture_point[1],
+        f"{prefix}desired_x": r.desired_step[0],
+        f"{prefix}desired_y": r.desired_step[1],
+        f"{prefix}actual_x": r.actual_step[0],
+        f"{prefix}actual_y": r.actual_step[1],
+    }
+
+
+def _write_tables(
+    out_dir: Path,
+    tr: dict[str, Any],
+    test_pushes: list[PushSpec],
+    lipm: list[TrialResult],
+    learned: list[TrialResult],
+) -> None:
+    rows = []
+    for p, block, _, _ in tr["per_push"]:
+        for (dx, dy), r in zip(tr["offsets"], block, strict=True):
+            rows.append(
+                {"force": p.force, "angle_deg": p.angle_deg, "dx": dx, "dy": dy, **_row("", r)}
+            )
+    pd.DataFrame(rows).to_csv(out_dir / "train.csv", index=False)
+    test_rows = [
+        {"force": p.force, "angle_deg": p.angle_deg, **_row("lipm_", a), **_row("learned_", b)}
+        for p, a, b in zip(test_pushes, lipm, learned, strict=True)
+    ]
+    pd.DataFrame(test_rows).to_csv(out_dir / "test.csv", index=False)
+
+
+def _figures(
+    cfg: DictConfig,
+    out_dir: Path,
+    tr: dict[str, Any],
+    learner: Any,
+    test_pushes: list[PushSpec],
+    lipm: list[TrialResult],
+    learned: list[TrialResult],
+) -> None:
+    # Fig. 2: the training push closest to the configured one.
+    want = np.array(cfg.evaluate.figure_push, dtype=float)
+    best = min(
+        tr["per_push"],
+        key=lambda x: (
+            abs(x[0].force - want[0]) + abs(((x[0].angle_deg - want[1] + 180) % 360) - 180)
+        ),
+    )
+    p, block, _, nominal = best
+    plots.capture_grid_figure(
+        block,
+        lipm_point=nominal.lipm_capture_point,
+        decision_com=nominal.decision.com if nominal.decision is not None else np.zeros(3),
+        stance_foot=np.zeros(2),
+        foot_size=(float(cfg.robot.foot_length), float(cfg.robot.foot_width)),
+        title=f"training push {p.force:g} N at {p.angle_deg:g}°: {ev.stopped(block)} capture pts",
+        path=out_dir / "fig2_capture_grid.png",
+    )
+    # Fig. 3: measured offsets and the fit.
+    samples: list[OffsetSample] = tr["samples"]
+    theta = np.array([s.decision.com_velocity_angle for s in samples])
+    offs = np.array([s.offset for s in samples]).reshape(-1, 2)
+    pred = np.array([learner.offset(s.decision) for s in samples]).reshape(-1, 2)
+    curves = None
+    if hasattr(learner, "curves") and len(samples):
+        grid = np.linspace(-180, 180, 361)
+        mag, ang = learner.curves(grid)
+        curves = (grid, mag, ang)
+    plots.offset_fit_figure(
+        theta,
+        offs,
+        predicted=pred,
+        curves=curves,
+        outliers=getattr(learner, "outliers", None),
+        title=f"capture-region centroids, {len(samples)} training pushes; {type(learner).__name__}",
+        path=out_dir / "fig3_offset_fit.png",
+    )
+    # Fig. 4: stopping error per test push.
+    forces = np.unique([q.force for q in test_pushes])
+    angles = np.unique([q.angle_deg for q in test_pushes])
+    shape = (len(forces), len(angles))
+
+    def grid_of(results: list[TrialResult], f: Any) -> np.ndarray:
+        out = np.full(shape, np.nan)
+        for q, r in zip(test_pushes, results, strict=True):
+            out[np.searchsorted(forces, q.force), np.searchsorted(angles, q.angle_deg)] = f(r)
+        return out
+
+    err = {
+        "LIPM": grid_of(lipm, lambda r: r.stopping_error),
+        "learned": grid_of(learned, lambda r: r.stopping_error),
+    }
+    stops = {
+        "LIPM": grid_of(lipm, lambda r: r.outcome == "stopped") == 1,
+        "learned": grid_of(learned, lambda r: r.outcome == "stopped") == 1,
+    }
+    plots.stopping_error_figure(
+        forces,
+        angles,
+        err,
+        stops,
+        title="stopping error per test push",
+        path=out_dir / "fig4_stopping_error.png",
+    )
