@@ -7,6 +7,7 @@ defaults:
   - learner: none
   - push: single
   - parallel: local
+  - tracking: mlflow
   - experiment: trial
   - _self_
 

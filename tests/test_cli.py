@@ -24,7 +24,7 @@ KEYS = (
 def run_cli(tmp_path: Path, *overrides: str) -> tuple[Path, list[str]]:
     out = tmp_path / "run"
     proc = subprocess.run(
-        [sys.executable, "-m", "pushrec.cli", f"hydra.run.dir={out}", *overrides],
+        [sys.executable, "-m", "pushrec.cli", f"hydra.run.dir={out}", "tracking=none", *overrides],
         capture_output=True,
         text=True,
         check=True,

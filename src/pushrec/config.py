@@ -291,6 +291,16 @@ class ParallelConfig:
 
 
 @dataclass
+class TrackingConfig:
+    """MLflow tracking."""
+
+    enabled: bool = MISSING
+    uri: str = MISSING  # tracking URI
+    artifact_root: str = MISSING  # folder for the artifacts of a new MLflow experiment
+    experiment: str = MISSING  # MLflow experiment name
+
+
+@dataclass
 class CacheConfig:
     """The shared results store."""
 
@@ -318,6 +328,7 @@ class Config:
     push: Any = MISSING  # PushConfig or a protocol (each YAML names its schema)
     experiment: ExperimentConfig = MISSING
     parallel: ParallelConfig = MISSING
+    tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     seed: int = MISSING
     record: bool = MISSING

@@ -122,7 +122,10 @@ def offset_fit_figure(
         ax.plot(theta, py, "+", color="k", ms=7, label="learner at the same states")
         if curves is not None:
             grid, c_mag, c_ang = curves
-            ax.plot(grid, c_ang if key == "angle" else c_mag, "-", color="tab:orange", label="fit")
+            yc = np.array(c_ang if key == "angle" else c_mag, dtype=float)
+            if key == "angle":  # break the line where the angle wraps at ±180°
+                yc[1:][np.abs(np.diff(yc)) > 180.0] = np.nan
+            ax.plot(grid, yc, "-", color="tab:orange", label="fit")
         ax.set_xlabel("CoM velocity angle at the decision event (deg)")
         ax.set_ylabel(label)
         ax.set_xlim(-180, 180)

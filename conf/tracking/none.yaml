@@ -1,0 +1,5 @@
+# No tracking (tracking=none).
+enabled: false
+uri: ""
+artifact_root: ""
+experiment: ""
