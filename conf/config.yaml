@@ -1,6 +1,7 @@
 # pushrec: compose backend, robot, controller, learner, push and experiment.
 defaults:
   - base_config
+  - _self_               # first, so that experiment files override the values below
   - backend: mujoco
   - robot: table1
   - controller: default
@@ -9,9 +10,7 @@ defaults:
   - parallel: local
   - tracking: mlflow
   - experiment: trial
-  - _self_
 
-seed: 0
 record: false            # write the trial's time series (timeseries.csv)
 render: false            # write a film strip (filmstrip.png)
 
@@ -45,7 +44,7 @@ cache:                   # the results store shared by all runs (finished trials
 
 evaluate:
   oracle: false          # also sweep an offset grid per test push: what is possible at all
-  oracle_grid: null      # {n, span}; the learning experiments default it to their training grid
+  oracle_grid: {n: null, span: null}  # null: the training grid's points per axis and span
   figure_push: [350.0, 0.0]     # [force N, direction deg] of the training push drawn in Fig. 2
 
 filmstrip:

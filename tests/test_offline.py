@@ -158,10 +158,7 @@ def test_multirun_over_learners_tracks_one_run_each(
     exp = client.get_experiment_by_name("pushrec-offline_smoke")
     assert exp is not None
     runs = client.search_runs([exp.experiment_id])
-    learners = sorted(r.data.params["learner._target_"] for r in runs)
-    assert learners == sorted(
-        ["pushrec.learners.cubic.CubicOffset"] + ["pushrec.learners.sklearn.SklearnOffset"] * 2
-    )
+    assert sorted(r.data.params["learner.name"] for r in runs) == ["cubic", "gp", "knn"]
     for r in runs:
         assert r.info.status == "FINISHED"
         for key in ("test.learned.stopped", "test.lipm.stopped", "test.mcnemar_p", "train.trials"):

@@ -10,5 +10,3 @@ defaults:
 experiment:
   name: offline
   _target_: pushrec.experiments.offline.run
-evaluate:
-  oracle_grid: ${push.offsets}   # the oracle searches the training grid around each test push

@@ -9,4 +9,4 @@ experiment:
   name: offline_smoke
   _target_: pushrec.experiments.offline.run
 evaluate:
-  oracle_grid: {n: 3, span: 0.15}
+  oracle_grid: {n: 3, span: null}

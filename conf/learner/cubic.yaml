@@ -1,5 +1,6 @@
 # The paper's off-line fit (§IV-B, Fig. 3): offset magnitude cubic in the CoM velocity angle at
 # the decision event; offset angle cubic for velocity angles < 0, linear for > 0.
+name: cubic                 # the learner's name in summaries and MLflow
 _target_: pushrec.learners.cubic.CubicOffset
 magnitude_degree: 3
 negative_degree: 3

@@ -1,4 +1,5 @@
 # scikit-learn Gaussian process regression: decision-state features → offset (dx, dy).
+name: gp                 # the learner's name in summaries and MLflow
 _target_: pushrec.learners.sklearn.SklearnOffset
 features: [velocity_angle_cos, velocity_angle_sin, com_speed, lipm_x, lipm_y]
 regressor:

@@ -54,6 +54,8 @@ def check_overrides(args: list[str]) -> str | None:
             compose(config_name="config", overrides=overrides)
     except MissingConfigException as exc:
         return str(exc)
+    except (AssertionError, ValueError, TypeError):
+        return None  # not a key problem: Hydra itself reports it below
     except ConfigCompositionException as exc:
         msg = str(exc.__cause__ or exc)
         bad = next(

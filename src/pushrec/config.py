@@ -309,11 +309,19 @@ class CacheConfig:
 
 
 @dataclass
+class OracleGridConfig:
+    """The oracle's offset grid; a null field takes the training grid's value."""
+
+    n: Optional[int] = MISSING  # noqa: UP045 - OmegaConf needs Optional
+    span: Optional[float] = MISSING  # noqa: UP045
+
+
+@dataclass
 class EvaluateConfig:
     """Test-time options of the learning experiments."""
 
     oracle: bool = MISSING
-    oracle_grid: Optional[GridConfig] = MISSING  # noqa: UP045 - None outside learning runs
+    oracle_grid: OracleGridConfig = field(default_factory=lambda: OracleGridConfig())
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
 
 
@@ -330,7 +338,6 @@ class Config:
     parallel: ParallelConfig = MISSING
     tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
-    seed: int = MISSING
     record: bool = MISSING
     render: bool = MISSING
     trial: TrialConfig = field(default_factory=TrialConfig)

@@ -121,7 +121,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         )
         summary = _summary(cfg, tr, test_pushes, lipm_sweep, learned_sweep)
         if cfg.evaluate.oracle:
-            summary.update(_oracle(cfg, test_pushes, learned_sweep.results, store))
+            summary.update(_oracle(cfg, proto, test_pushes, learned_sweep.results, store))
         _write_tables(out_dir, tr, test_pushes, lipm_sweep.results, learned_sweep.results)
         _figures(cfg, out_dir, tr, learner, test_pushes, lipm_sweep.results, learned_sweep.results)
     finally:
@@ -151,7 +151,7 @@ def _summary(
     )
     return {
         "experiment": "offline",
-        "learner": str(cfg.learner.get("_target_")),
+        "learner": str(cfg.learner.name),
         "train.pushes": len(tr["pushes"]),
         "train.trials": tr["trials"],
         "train.pushes_with_capture_point": len(tr["samples"]),
@@ -179,13 +179,16 @@ def _summary(
 
 def _oracle(
     cfg: DictConfig,
+    proto: OfflineProtocolConfig,
     test_pushes: list[PushSpec],
     learned: list[TrialResult],
     store: TrialStore | None,
 ) -> dict[str, Any]:
     """Best possible on a grid: which test pushes have any capture point on it."""
     g = cfg.evaluate.oracle_grid
-    offsets = offset_grid(int(g.n), float(g.span))
+    per_axis = int(g.n) if g.n is not None else proto.offsets.n
+    span = float(g.span) if g.span is not None else proto.offsets.span
+    offsets = offset_grid(per_axis, span)
     specs = [
         TrialSpec(push=p, offset=(float(dx), float(dy))) for p in test_pushes for dx, dy in offsets
     ]
@@ -195,7 +198,7 @@ def _oracle(
     beyond = sum(r.outcome == "stopped" and not a for r, a in zip(learned, any_stop, strict=True))
     return {
         "test.oracle.stopped": int(sum(any_stop)),
-        "test.oracle.grid": f"{int(g.n)}x{int(g.n)} ±{float(g.span):g} m",
+        "test.oracle.grid": f"{per_axis}x{per_axis} ±{span:g} m",
         "test.learned_beyond_oracle": int(beyond),
         "test.oracle.simulated": sweep.simulated,
     }

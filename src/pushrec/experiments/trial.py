@@ -43,7 +43,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         summary: dict[str, Any] = {
             "experiment": "trial",
             "push": {"force": push.force, "angle_deg": push.angle_deg, "duration": push.duration},
-            "learner": str(cfg.learner.get("_target_", "none")),
+            "learner": str(cfg.learner.name),
             **result.summary(),
         }
         out_dir.mkdir(parents=True, exist_ok=True)

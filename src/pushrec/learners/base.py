@@ -90,6 +90,7 @@ def build(cfg: Any) -> Learner | None:
     node = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
     assert isinstance(node, dict)
     path = node.pop("load", None)
+    node.pop("name", None)
     if not node.get("_target_"):
         return None
     learner = instantiate(node, _convert_="all")
