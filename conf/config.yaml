@@ -21,6 +21,7 @@ trial:
   push_start: 0.1        # s after the trial starts
   duration: 5.0          # s, time limit of a trial
   fall_com_height: 0.65  # m, a fall (paper §IV-B)
+  fall_torso_height: null  # m, torso CoM height that ends a trial as a fall (on-line: 0.85)
 
 stopped:                 # Stopped State (paper §II): all below threshold for the dwell
   com_speed: 0.05        # m/s

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -36,3 +39,24 @@ def sim(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
     s = Simulation(compose_cfg())
     yield s
     s.close()
+
+
+def pushrec(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pushrec.cli", *args], capture_output=True, text=True, check=check
+    )
+
+
+def run_dir(proc: subprocess.CompletedProcess[str]) -> Path:
+    return Path(proc.stdout.strip().splitlines()[-1])
+
+
+def summary_of(proc: subprocess.CompletedProcess[str]) -> dict:
+    return json.loads((run_dir(proc) / "summary.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def mlflow_uri(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, Path]:
+    """One MLflow store for the whole session (creating one takes seconds)."""
+    d = tmp_path_factory.mktemp("mlflow")
+    return f"sqlite:///{d / 'mlflow.db'}", d / "artifacts"

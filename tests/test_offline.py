@@ -14,6 +14,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from tests.conftest import pushrec, run_dir, summary_of
+
 pytestmark = pytest.mark.slow
 
 SUMMARY_KEYS = (
@@ -32,27 +34,6 @@ SUMMARY_KEYS = (
     "learner",
 )
 FIGURES = ("fig2_capture_grid.png", "fig3_offset_fit.png", "fig4_stopping_error.png")
-
-
-def pushrec(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "pushrec.cli", *args], capture_output=True, text=True, check=check
-    )
-
-
-def run_dir(proc: subprocess.CompletedProcess[str]) -> Path:
-    return Path(proc.stdout.strip().splitlines()[-1])
-
-
-def summary_of(proc: subprocess.CompletedProcess[str]) -> dict:
-    return json.loads((run_dir(proc) / "summary.json").read_text())
-
-
-@pytest.fixture(scope="session")
-def mlflow_uri(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, Path]:
-    """One MLflow store for the whole session (creating one takes seconds)."""
-    d = tmp_path_factory.mktemp("mlflow")
-    return f"sqlite:///{d / 'mlflow.db'}", d / "artifacts"
 
 
 def test_second_learner_reuses_the_training_sweep(tmp_path: Path) -> None:

@@ -213,6 +213,44 @@ class OfflineProtocolConfig:
 
 
 @dataclass
+class SpanConfig:
+    """An interval [min, max]."""
+
+    min: float = MISSING
+    max: float = MISSING
+
+
+@dataclass
+class OnlineProtocolConfig:
+    """The paper's on-line stream of random pushes (§IV-C)."""
+
+    duration: float = MISSING  # s
+    point: list[float] = MISSING  # m, torso frame, relative to the torso CoM
+    seed: int = MISSING  # the stream's seed
+    forces: SpanConfig = field(default_factory=SpanConfig)  # N, uniform
+    directions: SpanConfig = field(default_factory=SpanConfig)  # degrees, uniform
+
+
+@dataclass
+class PhasesConfig:
+    """Trials per phase of the on-line stream."""
+
+    pre: int = MISSING  # learning off (its pushes are re-used by the post phase)
+    learn: int = MISSING  # learning on, sequential
+    post: int = MISSING  # learning off, the pre phase's pushes
+
+
+@dataclass
+class OnlineConfig:
+    """The on-line experiment's phases and figures."""
+
+    phases: PhasesConfig = field(default_factory=PhasesConfig)
+    snapshots: list[int] = MISSING  # learning-phase trials after which the memory is drawn
+    average_window: int = MISSING  # trials per point of Fig. 5
+    running_window: int = MISSING  # forward/reverse running average of Fig. 5
+
+
+@dataclass
 class TrialConfig:
     """Initial state, push timing and end conditions of a trial."""
 
@@ -222,6 +260,7 @@ class TrialConfig:
     push_start: float = MISSING  # s after the trial starts
     duration: float = MISSING  # s, time limit
     fall_com_height: float = MISSING  # m
+    fall_torso_height: Optional[float] = MISSING  # noqa: UP045 - m, torso CoM; null: off
 
 
 @dataclass
@@ -338,6 +377,7 @@ class Config:
     parallel: ParallelConfig = MISSING
     tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
+    online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
     record: bool = MISSING
     render: bool = MISSING
     trial: TrialConfig = field(default_factory=TrialConfig)
@@ -356,6 +396,7 @@ def register() -> ConfigStore:
     cs.store(group="controller", name="base_controller", node=ControllerConfig)
     cs.store(group="push", name="base_push", node=PushConfig)
     cs.store(group="push", name="base_offline", node=OfflineProtocolConfig)
+    cs.store(group="push", name="base_online", node=OnlineProtocolConfig)
     cs.store(name="base_config", node=Config)
     return cs
 

@@ -43,9 +43,10 @@ def _simulation(cfg: dict[str, Any], fingerprint: str) -> Simulation:
     return _SIMS[fingerprint]
 
 
-def _run_batch(
+def run_batch(
     cfg: dict[str, Any], fingerprint: str, specs: Sequence[TrialSpec], learner: Learner | None
 ) -> list[TrialResult]:
+    """Worker: run ``specs`` on this process's settled simulation with ``learner``."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     sim = _simulation(cfg, fingerprint)
     sim.learner = learner
@@ -82,7 +83,7 @@ def map_trials(
         batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
         runner = Parallel(n_jobs=n_jobs, return_as="generator")
         jobs = (
-            delayed(_run_batch)(plain, fingerprint, [specs[i] for i in b], learner) for b in batches
+            delayed(run_batch)(plain, fingerprint, [specs[i] for i in b], learner) for b in batches
         )
         for idx, out in zip(batches, runner(jobs), strict=True):
             for i, r in zip(idx, out, strict=True):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -182,5 +183,125 @@ def stopping_error_figure(
     fig.colorbar(im, ax=axes[0].tolist(), label="stopping error E (J/kg)")
     fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def running_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Forward/reverse running average (the paper's Fig. 5 filter).
+
+    Padded on each side with the mean of the first/last ``window`` samples.
+    """
+    x = np.asarray(x, dtype=float)
+    w = max(1, min(window, len(x)))
+    padded = np.concatenate([np.full(w, x[:w].mean()), x, np.full(w, x[-w:].mean())])
+    kernel = np.ones(w) / w
+    fwd = np.convolve(padded, kernel, mode="same")
+    both = np.convolve(fwd[::-1], kernel, mode="same")[::-1]
+    return both[w:-w]
+
+
+def learning_curve_figure(
+    success: np.ndarray,
+    *,
+    boundaries: tuple[int, int],
+    window: int,
+    running: int,
+    title: str,
+    path: Path,
+) -> Path:
+    """Fig. 5: success per trial, averaged, with the learning phase marked.
+
+    ``window``-trial averages and a ``running``-trial forward/reverse running average;
+    learning is on between the two dashed lines.
+
+    Args:
+        success: (n,) 1 for a Stopped State, 0 otherwise, in trial order.
+        boundaries: trial indices where learning starts and stops.
+        window: trials per averaged point.
+        running: running-average window.
+        title: figure title.
+        path: PNG to write.
+    """
+    n = len(success)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    starts = np.arange(0, n, window)
+    means = [success[s : s + window].mean() for s in starts]
+    ax.plot(starts + window / 2, means, "o", color="tab:blue", label=f"{window}-trial average")
+    ax.plot(
+        np.arange(n),
+        running_average(success, running),
+        "-",
+        color="tab:orange",
+        label=f"{running}-trial running average",
+    )
+    for b in boundaries:
+        ax.axvline(b, color="k", ls="--", lw=1)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("trial")
+    ax.set_ylabel("success rate")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def memory_figure(
+    memory: Any, shots: dict[int, np.ndarray], *, foot_size: tuple[float, float], path: Path
+) -> Path:
+    """Fig. 6: offset magnitude over the capture-point plane, per network and snapshot.
+
+    One column per CoM-distance network, one row per snapshot (learning-phase trials), log
+    scale from 3 to 30 cm; the support foot (blue) and the network's CoM-distance ring (black).
+
+    Args:
+        memory: the RBF memory (its centres, radius, bin width).
+        shots: learning-phase trial count → weights (networks, count², 2).
+        foot_size: (length, width) of the support foot, m.
+        path: PNG to write.
+    """
+    from matplotlib.colors import LogNorm
+    from matplotlib.patches import Circle
+
+    extent = 0.6
+    axis = np.linspace(-extent, extent, 121)
+    gx, gy = np.meshgrid(axis, axis, indexing="xy")
+    pts = np.column_stack([gx.ravel(), gy.ravel()])
+    d2 = ((pts[:, None, :] - memory.centres[None, :, :]) ** 2).sum(axis=2)
+    basis = np.exp(-d2 / memory.radius**2)  # (points, centres)
+    rows, cols = len(shots), memory.networks
+    fig, axes = plt.subplots(rows, cols, figsize=(1.6 * cols, 1.7 * rows + 0.6), squeeze=False)
+    norm = LogNorm(vmin=0.03, vmax=0.3)
+    im = None
+    length, width = foot_size
+    for r, (count, weights) in enumerate(sorted(shots.items())):
+        for k in range(cols):
+            ax = axes[r, k]
+            off = basis @ weights[k]
+            mag = np.clip(np.hypot(off[:, 0], off[:, 1]).reshape(gx.shape), 0.03, 0.3)
+            im = ax.pcolormesh(axis, axis, mag, norm=norm, cmap="jet", shading="nearest")
+            ax.add_patch(
+                Rectangle((-length / 2, -width / 2), length, width, color="blue", alpha=0.8)
+            )
+            for radius in (k * memory.bin_width, (k + 1) * memory.bin_width):
+                ax.add_patch(Circle((0, 0), radius, fill=False, color="k", lw=0.8))
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_aspect("equal")
+            if r == 0:
+                ax.set_title(
+                    f"{k * memory.bin_width:.2f}–{(k + 1) * memory.bin_width:.2f} m", fontsize=7
+                )
+            if k == 0:
+                ax.set_ylabel(f"after {count}", fontsize=8)
+    assert im is not None
+    fig.colorbar(im, ax=axes.ravel().tolist(), label="offset magnitude (m)", shrink=0.8)
+    fig.suptitle(
+        "RBF memory: LIPM capture point (x, y) relative to the support foot, ±0.6 m", fontsize=9
+    )
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path

@@ -154,6 +154,7 @@ class Simulation:
             )
         self.trial_cfg = to_schema(cfg.trial, TrialConfig)
         self.lipm_height = float(cfg.measures.lipm_height)
+        self._torso_com = np.asarray(self.desc.link(rb.TORSO).com, dtype=float)
         self.thresholds = lipm.StoppedThresholds(**OmegaConf.to_container(cfg.stopped))  # type: ignore[arg-type]
         self.learner = learners.build(cfg.learner)
         self.initial = self._settle()
@@ -246,7 +247,10 @@ class Simulation:
             if be.unstable():
                 res.outcome, res.message = "error", f"simulator instability: {be.warnings()}"
                 break
-            if lipm.has_fallen(s, tr.fall_com_height):
+            if lipm.has_fallen(s, tr.fall_com_height) or (
+                tr.fall_torso_height is not None
+                and s.base_pos[2] + float(s.base_rot[2] @ self._torso_com) < tr.fall_torso_height
+            ):
                 res.outcome = "fell"
                 break
             if stopping is not None:

@@ -1,0 +1,12 @@
+# The paper's on-line memory (§IV-C): 11 RBF networks chosen by the CoM's distance from the
+# support foot (0.03 m each); each 66 × 66 Gaussians 3 cm apart, r = 0.03 m, on the LIPM capture
+# point relative to the support foot; update ΔV = K·E·ẋ_final after a failure, K = 0.6.
+name: rbf
+_target_: pushrec.learners.rbf.RbfMemory
+networks: 11
+bin_width: 0.03     # m of CoM distance per network
+count: 66           # Gaussians per axis (66 × 66 = 4356)
+spacing: 0.03       # m
+radius: 0.03        # m, r of Eq. 2
+learning_gain: 0.6  # K of Eq. 4
+load: null

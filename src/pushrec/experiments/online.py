@@ -1,0 +1,253 @@
+"""``experiment=online``: learning capture points from a stream of random pushes (§IV-C, §V-B).
+
+Three phases: ``pre`` (learning off), ``learn`` (learning on: every trial is followed by the
+learner's ``update``, sequentially, as on a robot), ``post`` (learning off, the same pushes as
+``pre``). The frozen phases run on joblib workers; the pre phase runs on one worker beside the
+learning phase. Every trial goes through the results store, keyed by the learner's state, so a
+different memory is never served a cached trial and an interrupted stream resumes.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from joblib import Parallel, delayed
+from omegaconf import DictConfig, OmegaConf
+
+from pushrec import plots
+from pushrec.config import OnlineProtocolConfig, to_schema
+from pushrec.experiments.offline import open_store
+from pushrec.learners.base import build, fingerprint
+from pushrec.parallel import Sweep, map_trials, run_batch
+from pushrec.store import TrialStore, physics_fingerprint, trial_key
+from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
+
+
+def draw_pushes(
+    proto: OnlineProtocolConfig, n: int, seed: np.random.SeedSequence
+) -> list[PushSpec]:
+    """``n`` random pushes: force and direction uniform in their intervals."""
+    rng = np.random.default_rng(seed)
+    forces = rng.uniform(proto.forces.min, proto.forces.max, n)
+    angles = rng.uniform(proto.directions.min, proto.directions.max, n)
+    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    return [
+        PushSpec(force=float(f), angle_deg=float(a), duration=proto.duration, point=point)
+        for f, a in zip(forces, angles, strict=True)
+    ]
+
+
+def streams(proto: OnlineProtocolConfig, phases: Any) -> dict[str, list[PushSpec]]:
+    """The pushes of each phase.
+
+    ``post`` repeats ``pre`` (both drawn from one seed, the learning phase from another).
+    """
+    frozen, learning = np.random.SeedSequence(proto.seed).spawn(2)
+    shared = draw_pushes(proto, max(int(phases.pre), int(phases.post)), frozen)
+    return {
+        "pre": shared[: int(phases.pre)],
+        "learn": draw_pushes(proto, int(phases.learn), learning),
+        "post": shared[: int(phases.post)],
+    }
+
+
+def _learning_phase(
+    cfg: DictConfig,
+    learner: Any,
+    pushes: list[PushSpec],
+    store: TrialStore | None,
+    snapshots: list[int],
+) -> tuple[list[TrialResult], dict[int, Any], int, int]:
+    """Sequential trials with updates; memory copies after the snapshot counts."""
+    from tqdm import tqdm
+
+    sim = Simulation(cfg)
+    sim.learner = learner
+    phys = physics_fingerprint(cfg)
+    results, shots, simulated, reused = [], {}, 0, 0
+    falls = 0
+    bar = tqdm(pushes, desc="learn", unit="trial", dynamic_ncols=True)
+    try:
+        for i, p in enumerate(bar, start=1):
+            spec = TrialSpec(push=p, offset=None, learner_key=fingerprint(learner))
+            key = trial_key(spec, phys)
+            cached = store.get_many([key]).get(key) if store is not None else None
+            if cached is None:
+                r = sim.run(spec)
+                simulated += 1
+                if store is not None:
+                    store.put_many([(key, r)])
+            else:
+                r, reused = cached, reused + 1
+            learner.update(r)
+            results.append(r)
+            falls += r.outcome != "stopped"
+            if i in snapshots and hasattr(learner, "weights"):
+                shots[i] = np.array(learner.weights, copy=True)
+            bar.set_postfix(failures=falls)
+    finally:
+        sim.close()
+    return results, shots, simulated, reused
+
+
+def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
+    """Run the three phases; write summary.json, the per-trial table, the memory, Figs. 5–6."""
+    t_start = time.time()
+    proto = to_schema(cfg.push, OnlineProtocolConfig)
+    phases = cfg.online.phases
+    pushes = streams(proto, phases)
+    learner = build(cfg.learner)
+    if learner is None or not hasattr(learner, "update"):
+        raise ValueError(
+            f"experiment=online needs a learner with update(); learner={cfg.learner.name} has none"
+        )
+    store = open_store(cfg)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    par = cfg.parallel
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        initial = fingerprint(learner)
+        pre_specs = [TrialSpec(push=p, offset=None, learner_key=initial) for p in pushes["pre"]]
+        # The pre phase needs no learning: one worker runs it beside the learning phase.
+        phys = physics_fingerprint(cfg)
+        keys = [trial_key(s, phys) for s in pre_specs]
+        found = store.get_many(keys) if store is not None else {}
+        todo = [i for i, k in enumerate(keys) if k not in found]
+        batches = [
+            todo[i : i + int(par.batch_size)] for i in range(0, len(todo), int(par.batch_size))
+        ]
+        frozen = pickle_copy(learner)
+        pre_jobs = Parallel(n_jobs=1, return_as="generator")(
+            delayed(run_batch)(plain, phys, [pre_specs[i] for i in b], frozen) for b in batches
+        )
+        learn_results, shots, l_sim, l_reused = _learning_phase(
+            cfg, learner, pushes["learn"], store, [int(x) for x in cfg.online.snapshots]
+        )
+        pre_results: list[TrialResult | None] = [found.get(k) for k in keys]
+        for b, out in zip(batches, pre_jobs, strict=True):
+            for i, r in zip(b, out, strict=True):
+                pre_results[i] = r
+            if store is not None:
+                store.put_many((keys[i], r) for i, r in zip(b, out, strict=True))
+        pre = Sweep(results=pre_results, simulated=len(todo), reused=len(found))  # type: ignore[arg-type]
+        final = fingerprint(learner)
+        post = map_trials(
+            cfg,
+            [TrialSpec(push=p, offset=None, learner_key=final) for p in pushes["post"]],
+            n_jobs=int(par.n_jobs),
+            batch_size=int(par.batch_size),
+            store=store,
+            learner=learner,
+            desc="post",
+        )
+    finally:
+        if store is not None:
+            store.close()
+    learner.save(out_dir / "learner.pkl")
+    summary = _summary(
+        cfg, pre, learn_results, l_sim, l_reused, post, learner, time.time() - t_start
+    )
+    _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(
+        f"learner={summary['learner']} success: pre {summary['pre.success_rate']:.3f}, "
+        f"post {summary['post.success_rate']:.3f}; learning failures {summary['learning.falls']}"
+        f"/{summary['learning.trials']}"
+    )
+    return summary
+
+
+def pickle_copy(obj: Any) -> Any:
+    """A deep, independent copy (the frozen learner sent to workers)."""
+    import pickle
+
+    return pickle.loads(pickle.dumps(obj, protocol=4))
+
+
+def _rate(results: list[TrialResult]) -> float:
+    return float(np.mean([r.outcome == "stopped" for r in results])) if results else float("nan")
+
+
+def _summary(
+    cfg: DictConfig,
+    pre: Sweep,
+    learn: list[TrialResult],
+    l_sim: int,
+    l_reused: int,
+    post: Sweep,
+    learner: Any,
+    wall: float,
+) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "experiment": "online",
+        "learner": str(cfg.learner.name),
+        "pre.trials": len(pre.results),
+        "pre.success_rate": _rate(pre.results),
+        "pre.simulated": pre.simulated,
+        "pre.reused": pre.reused,
+        "learning.trials": len(learn),
+        "learning.falls": sum(r.outcome != "stopped" for r in learn),
+        "learning.success_rate": _rate(learn),
+        "learning.simulated": l_sim,
+        "learning.reused": l_reused,
+        "post.trials": len(post.results),
+        "post.success_rate": _rate(post.results),
+        "post.simulated": post.simulated,
+        "post.reused": post.reused,
+        "wall_time_s": wall,
+    }
+    if hasattr(learner, "network"):
+        every = pre.results + learn + post.results
+        idx = [learner.network(r.decision.com_distance) for r in every if r.decision is not None]
+        out["queries_per_network"] = np.bincount(idx, minlength=learner.networks).tolist()
+    return out
+
+
+def _outputs(
+    cfg: DictConfig,
+    out_dir: Path,
+    pushes: dict[str, list[PushSpec]],
+    pre: list[TrialResult],
+    learn: list[TrialResult],
+    post: list[TrialResult],
+    learner: Any,
+    shots: dict[int, Any],
+) -> None:
+    rows = []
+    for phase, results in (("pre", pre), ("learn", learn), ("post", post)):
+        for p, r in zip(pushes[phase], results, strict=True):
+            rows.append(
+                {
+                    "phase": phase,
+                    "force": p.force,
+                    "angle_deg": p.angle_deg,
+                    "outcome": r.outcome,
+                    "stopping_error": r.stopping_error,
+                    "offset_x": r.offset[0],
+                    "offset_y": r.offset[1],
+                    "com_distance": r.decision.com_distance if r.decision else np.nan,
+                }
+            )
+    pd.DataFrame(rows).to_csv(out_dir / "trials.csv", index=False)
+    success = np.array([r.outcome == "stopped" for r in pre + learn + post], dtype=float)
+    n_pre, n_learn = len(pre), len(learn)
+    plots.learning_curve_figure(
+        success,
+        boundaries=(n_pre, n_pre + n_learn),
+        window=int(cfg.online.average_window),
+        running=int(cfg.online.running_window),
+        title=f"on-line learning, {cfg.learner.name}",
+        path=out_dir / "fig5_learning_curve.png",
+    )
+    if shots and hasattr(learner, "centres"):
+        plots.memory_figure(
+            learner,
+            shots,
+            foot_size=(float(cfg.robot.foot_length), float(cfg.robot.foot_width)),
+            path=out_dir / "fig6_memory.png",
+        )

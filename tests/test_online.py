@@ -1,0 +1,86 @@
+"""The on-line experiment on its smoke stream, through the ``pushrec`` command."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from tests.conftest import pushrec, run_dir
+
+pytestmark = pytest.mark.slow
+
+KEYS = (
+    "pre.success_rate",
+    "pre.trials",
+    "post.success_rate",
+    "post.trials",
+    "learning.trials",
+    "learning.falls",
+    "learner",
+)
+
+
+def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
+    tmp_path, mlflow_uri
+) -> None:
+    from mlflow.tracking import MlflowClient
+
+    uri, artifacts = mlflow_uri
+    first = run_dir(
+        pushrec(
+            "experiment=online_smoke",
+            f"cache.dir={tmp_path}/cache",
+            f"tracking.uri={uri}",
+            f"tracking.artifact_root={artifacts}",
+            f"hydra.run.dir={tmp_path}/a",
+        )
+    )
+    s = json.loads((first / "summary.json").read_text())
+    for key in KEYS:
+        assert key in s, key
+    assert s["pre.trials"] == s["post.trials"] == 20 and s["learning.trials"] == 40
+    assert 0.0 <= s["pre.success_rate"] <= 1.0 and 0 <= s["learning.falls"] <= 40
+    trials = pd.read_csv(first / "trials.csv")
+    pre, post = trials[trials.phase == "pre"], trials[trials.phase == "post"]
+    assert list(pre.force) == list(post.force) and list(pre.angle_deg) == list(post.angle_deg)
+    assert not set(trials[trials.phase == "learn"].force) & set(pre.force)  # its own pushes
+    assert trials.angle_deg.between(-45, 225).all() and trials.force.between(200, 450).all()
+
+    client = MlflowClient(tracking_uri=uri)
+    exp = client.get_experiment_by_name("pushrec-online_smoke")
+    run = client.search_runs([exp.experiment_id])[0]
+    names = {a.path for a in client.list_artifacts(run.info.run_id)}
+    assert {"fig5_learning_curve.png", "fig6_memory.png", "learner.pkl"} <= names
+    assert run.data.metrics["post.trials"] == 20
+
+    again = run_dir(
+        pushrec(
+            "experiment=online_smoke",
+            f"learner.load={first}/learner.pkl",
+            "online.phases.learn=0",
+            "cache.enabled=false",
+            "tracking=none",
+            f"hydra.run.dir={tmp_path}/b",
+        )
+    )
+    r = json.loads((again / "summary.json").read_text())
+    assert r["post.success_rate"] == s["post.success_rate"]
+    assert r["post.simulated"] == r["post.trials"] == 20
+    assert r["learning.trials"] == 0
+
+
+def test_knn_learns_on_the_same_stream(tmp_path) -> None:
+    d = run_dir(
+        pushrec(
+            "experiment=online_smoke",
+            "learner=knn",
+            f"cache.dir={tmp_path}/cache",
+            "tracking=none",
+            f"hydra.run.dir={tmp_path}/k",
+        )
+    )
+    s = json.loads((d / "summary.json").read_text())
+    assert s["learner"] == "knn"
+    assert s["learning.trials"] == 40 and s["post.trials"] == 20
