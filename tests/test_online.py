@@ -42,6 +42,7 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
         assert key in s, key
     assert s["pre.trials"] == s["post.trials"] == 20 and s["learning.trials"] == 40
     assert 0.0 <= s["pre.success_rate"] <= 1.0 and 0 <= s["learning.falls"] <= 40
+    assert s["pre.errors"] == s["learning.errors"] == s["post.errors"] == 0
     trials = pd.read_csv(first / "trials.csv")
     pre, post = trials[trials.phase == "pre"], trials[trials.phase == "post"]
     assert list(pre.force) == list(post.force) and list(pre.angle_deg) == list(post.angle_deg)
@@ -84,3 +85,5 @@ def test_knn_learns_on_the_same_stream(tmp_path) -> None:
     s = json.loads((d / "summary.json").read_text())
     assert s["learner"] == "knn"
     assert s["learning.trials"] == 40 and s["post.trials"] == 20
+    assert s["learning.errors"] == s["post.errors"] == 0  # the learner answers every query
+    assert s["learning.falls"] < 40

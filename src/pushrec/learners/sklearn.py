@@ -83,8 +83,12 @@ class SklearnOffset(PickleState):
             recent = self.pairs[-self.max_pairs :]
             x = np.array([p[0] for p in recent])
             y = np.array([p[1] for p in recent])
-            self.model = make_pipeline(StandardScaler(), clone(self.template)).fit(x, y)
-            self._since_fit = 0
+            try:
+                model = make_pipeline(StandardScaler(), clone(self.template)).fit(x, y)
+                model.predict(x[:1])  # e.g. k neighbours need k pairs first
+            except ValueError:
+                return dv  # not enough pairs yet: keep the previous model (or none)
+            self.model, self._since_fit = model, 0
         return dv
 
     def offset(self, decision: DecisionState) -> np.ndarray:
