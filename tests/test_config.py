@@ -45,7 +45,7 @@ def test_every_backend_instantiates(compose_cfg: Callable[..., DictConfig], name
     cfg = compose_cfg(f"backend={name}")
     robot_cfg = OmegaConf.to_object(cfg.robot)
     assert isinstance(robot_cfg, RobotConfig)
-    backend = instantiate(cfg.backend, robot=rb.describe(robot_cfg))
+    backend = instantiate(cfg.backend, _partial_=True)(robot=rb.describe(robot_cfg))
     try:
         assert backend.timestep > 0
         assert len(backend.torque_limits) == 12
@@ -85,7 +85,7 @@ def test_robot_masses_must_add_up(compose_cfg: Callable[..., DictConfig]) -> Non
 def test_a_yaml_value_changes_the_compiled_robot(compose_cfg: Callable[..., DictConfig]) -> None:
     cfg = compose_cfg("robot.foot_length=0.25", "robot.joints.knee.torque_limit=120")
     robot_cfg = OmegaConf.to_object(cfg.robot)
-    backend = instantiate(cfg.backend, robot=rb.describe(robot_cfg))  # type: ignore[arg-type]
+    backend = instantiate(cfg.backend, _partial_=True)(robot=rb.describe(robot_cfg))  # type: ignore[arg-type]
     m = backend.model
     foot = next(i for i in range(m.ngeom) if m.geom(i).name == "left_foot_g0")
     assert m.geom_size[foot][0] == pytest.approx(0.125)

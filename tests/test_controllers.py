@@ -43,6 +43,7 @@ def _swing(target: tuple[float, float]) -> SwingTrajectory:
         crossing_distance=0.17,
         crossing_x_fraction=0.6,
         retarget_tolerance=0.002,
+        max_step=0.65,
     )
 
 
@@ -61,6 +62,7 @@ def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None
         ((0.1, -0.2), (0.17, -0.2)),  # crossing through the support shin: ahead of it
         ((0.1, -0.1), (0.233, -0.1)),  # crossing onto the support sole: ahead of it
         ((0.3, 0.0), (0.3, 0.0)),  # a tandem step ahead is allowed
+        ((0.0, 1.3), (0.0, 0.65)),  # out of reach: pulled in to the longest step
     ],
 )
 def test_swing_target_moves_out_of_the_support_foot(target: tuple, expected: tuple) -> None:

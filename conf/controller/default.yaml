@@ -36,6 +36,7 @@ swing:
                            # sideways (half a foot + the shin radius + 3 cm)
   crossing_x_fraction: 0.6 # a crossing step moves along x in this fraction of the travel
   retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
+  max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
   duration: 0.25         # s, decision event to the end of the swing path
 
 stepping:

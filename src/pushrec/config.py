@@ -120,6 +120,7 @@ class SwingConfig:
     crossing_distance: float = MISSING  # m along x from the support sole before crossing over
     crossing_x_fraction: float = MISSING  # of the travel time, for the x motion of a crossing
     retarget_tolerance: float = MISSING  # m, smaller target changes do not re-plan the path
+    max_step: float = MISSING  # m, farthest landing spot from the support sole centre
 
 
 @dataclass

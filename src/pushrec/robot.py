@@ -291,17 +291,24 @@ _CONTACT_BITS = {"floor": (1, 1), "left": (2, 1 | 4), "right": (4, 1 | 2), "tors
 
 
 def to_mjcf(
-    desc: RobotDescription, *, timestep: float, options: dict[str, str] | None = None
+    desc: RobotDescription,
+    *,
+    timestep: float,
+    gravity: float,
+    options: dict[str, str] | None = None,
+    floor: bool = True,
 ) -> str:
     """Write the robot, a floor and a light as one MJCF scene.
 
     Args:
         desc: the robot.
         timestep: physics step, s.
+        gravity: m/s², along −z.
         options: extra ``<option>`` attributes (integrator, solver, cone, ...), as strings.
+        floor: include the floor (a model used only for its dynamics needs none).
     """
     cfg = desc.cfg
-    opt = {"timestep": f"{timestep:.6g}", "gravity": "0 0 -9.81", **(options or {})}
+    opt = {"timestep": f"{timestep:.6g}", "gravity": f"0 0 {-gravity:.6g}", **(options or {})}
     opt_attr = " ".join(f'{k}="{v}"' for k, v in opt.items())
     children: dict[str | None, list[Link]] = {}
     for lk in desc.links:
@@ -356,6 +363,12 @@ def to_mjcf(
     )
     root = next(lk for lk in desc.links if lk.parent is None)
     fr = f"{cfg.friction:.6g}"
+    floor_xml = (
+        f'    <geom name="{FLOOR}" type="plane" size="20 20 0.1" material="grid" contype="1"'
+        f' conaffinity="1" condim="3" friction="{fr} 0.005 0.0001"/>'
+        if floor
+        else ""
+    )
     return f"""<mujoco model="{cfg.name}">
   <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
   <option {opt_attr}/>
@@ -375,8 +388,7 @@ def to_mjcf(
   </asset>
   <worldbody>
     <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" castshadow="false"/>
-    <geom name="{FLOOR}" type="plane" size="20 20 0.1" material="grid" contype="1" conaffinity="1"
-          condim="3" friction="{fr} 0.005 0.0001"/>
+{floor_xml}
 {body_xml(root, "    ")}
   </worldbody>
   <actuator>
@@ -384,3 +396,54 @@ def to_mjcf(
   </actuator>
 </mujoco>
 """
+
+
+# Collision filtering for PyBullet (collide when groupA & maskB and groupB & maskA): the same
+# pairs as _CONTACT_BITS gives MuJoCo — legs touch each other and the floor, not themselves.
+URDF_COLLISION_GROUPS = {"floor": (1, 15), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
+
+
+def _urdf_geom(g: Geom) -> str:
+    if g.kind == "box":
+        return f'<box size="{_f([2 * s for s in g.size])}"/>'
+    if g.kind == "capsule":
+        radius, half = g.size
+        return f'<capsule radius="{radius:.6g}" length="{2 * half:.6g}"/>'
+    return f'<sphere radius="{g.size[0]:.6g}"/>'
+
+
+def to_urdf(desc: RobotDescription) -> str:
+    """Write the robot as URDF (PyBullet dialect: capsules), from the same tree as the MJCF.
+
+    Every link keeps the MJCF body's frame, mass, CoM and principal inertia; joints keep their
+    axes, ranges, damping and torque limits (``effort``). Rotor inertia (armature) has no URDF
+    field; the PyBullet backend reports it.
+    """
+    lines = [f'<robot name="{desc.cfg.name}">']
+    for lk in desc.links:
+        lines.append(f'  <link name="{lk.name}">')
+        ix, iy, iz = lk.inertia
+        inertia = f'ixx="{ix:.6g}" iyy="{iy:.6g}" izz="{iz:.6g}" ixy="0" ixz="0" iyz="0"'
+        lines.append(
+            f'    <inertial><origin xyz="{_f(lk.com)}" rpy="0 0 0"/><mass value="{lk.mass:.6g}"/>'
+            f"<inertia {inertia}/></inertial>"
+        )
+        for g in lk.geoms:
+            shape = f'<origin xyz="{_f(g.pos)}" rpy="0 0 0"/><geometry>{_urdf_geom(g)}</geometry>'
+            lines.append(f"    <visual>{shape}</visual>")
+            if g.collide:
+                lines.append(f"    <collision>{shape}</collision>")
+        lines.append("  </link>")
+        if lk.joint is not None:
+            lo, hi = np.radians(lk.range_deg)
+            lines += [
+                f'  <joint name="{lk.joint}" type="revolute">',
+                f'    <parent link="{lk.parent}"/><child link="{lk.name}"/>',
+                f'    <origin xyz="{_f(lk.pos)}" rpy="0 0 0"/><axis xyz="{_f(lk.axis)}"/>',
+                f'    <limit lower="{lo:.6g}" upper="{hi:.6g}" effort="{lk.torque_limit:.6g}"'
+                ' velocity="100"/>',
+                f'    <dynamics damping="{lk.damping:.6g}" friction="0"/>',
+                "  </joint>",
+            ]
+    lines.append("</robot>")
+    return "\n".join(lines) + "\n"

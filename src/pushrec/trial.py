@@ -86,6 +86,7 @@ class TrialResult:
     desired_step: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     actual_step: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     touchdown_time: float = float("nan")
+    # CoM state at the last control tick before the swing foot's contact (pre-impact).
     touchdown_com: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
     touchdown_com_vel: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
     top_of_stance_time: float = float("nan")
@@ -144,7 +145,7 @@ class Simulation:
         self.desc = rb.describe(to_schema(cfg.robot, RobotConfig))
         self.ctrl = ctrl = to_schema(cfg.controller, ControllerConfig)
         self.kin = Kinematics(self.desc)
-        self.backend: Backend = instantiate(cfg.backend, robot=self.desc)
+        self.backend: Backend = instantiate(cfg.backend, _partial_=True)(robot=self.desc)
         dt = self.backend.timestep
         self.decimation = round(1.0 / (ctrl.control_hz * dt))
         if self.decimation < 1 or abs(self.decimation * dt * ctrl.control_hz - 1.0) > 1e-6:
@@ -239,6 +240,7 @@ class Simulation:
         res = TrialResult(outcome="timeout")
         support = SUPPORT
         t_end = t0 + tr.duration
+        prev: RobotState | None = None
         while True:
             s = be.state()
             if not (np.all(np.isfinite(s.com)) and np.all(np.isfinite(s.com_vel))):
@@ -278,7 +280,9 @@ class Simulation:
                     stopping = StoppingControlSystem(self.ctrl, self.kin, support=support, state=s)
                     res.touchdown_time = s.time - t0
                     res.actual_step = s.feet[FREE].pos[:2].copy()
-                    res.touchdown_com, res.touchdown_com_vel = s.com.copy(), s.com_vel.copy()
+                    before = prev if prev is not None else s
+                    res.touchdown_com = before.com.copy()
+                    res.touchdown_com_vel = before.com_vel.copy()
                     top.update(s, support)
                     tau = stopping(s, dyn)
                 cop = stepping.cop
@@ -298,6 +302,7 @@ class Simulation:
                 )
             if observer is not None:
                 observer(s, stepping.query.desired if stepping.query else None)
+            prev = s
             be.step(tau, self.decimation)
         s_end = be.state()
         res.end_time = s_end.time - t0

@@ -5,7 +5,8 @@ the bias forces for the current ``qpos``/``qvel`` (read by :meth:`state` and
 :meth:`dynamics`), the controller sets ``ctrl``, ``mj_step2`` finishes that physics step and
 the remaining steps of the control period run inside MuJoCo (``mj_step(nstep=n-1)``). Foot
 contact forces are read after the last physics step of each period (they are the constraint
-forces of that step, i.e. one physics step old at the next tick).
+forces of that step, i.e. one physics step old at the next tick; MuJoCo's soft contacts make
+them close to the period's mean).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ class MujocoBackend:
     Args:
         robot: the robot description.
         timestep: physics step, s.
+        gravity: m/s².
         integrator: MuJoCo integrator name (``implicitfast``, ``Euler``, ...).
         cone: friction cone (``elliptic`` or ``pyramidal``).
         solver: constraint solver (``Newton``, ``CG``, ``PGS``).
@@ -37,6 +39,7 @@ class MujocoBackend:
         robot: rb.RobotDescription,
         *,
         timestep: float,
+        gravity: float,
         integrator: str,
         cone: str,
         solver: str,
@@ -46,6 +49,7 @@ class MujocoBackend:
         xml = rb.to_mjcf(
             robot,
             timestep=timestep,
+            gravity=gravity,
             options={
                 "integrator": integrator,
                 "cone": cone,

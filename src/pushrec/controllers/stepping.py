@@ -139,6 +139,7 @@ class SteppingControlSystem:
             crossing_distance=sw.crossing_distance,
             crossing_x_fraction=sw.crossing_x_fraction,
             retarget_tolerance=sw.retarget_tolerance,
+            max_step=sw.max_step,
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:

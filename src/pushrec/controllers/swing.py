@@ -83,6 +83,7 @@ class SwingTrajectory:
         crossing_distance: float,
         crossing_x_fraction: float,
         retarget_tolerance: float,
+        max_step: float,
     ) -> None:
         self.t0 = t0
         self.duration = duration
@@ -91,6 +92,7 @@ class SwingTrajectory:
         self.crossing_distance = crossing_distance
         self.crossing_x_fraction = crossing_x_fraction
         self.retarget_tolerance = retarget_tolerance
+        self.max_step = max_step
         z0 = np.array([start[2]])
         zero = np.zeros(1)
         peak = np.array([max(start[2], 0.0) + clearance])
@@ -120,9 +122,17 @@ class SwingTrajectory:
         return overlap or crossing
 
     def reachable(self, target_xy: np.ndarray) -> np.ndarray:
-        """The nearest landing spot to ``target_xy`` that is not forbidden (world, no yaw)."""
+        """The nearest landing spot to ``target_xy`` that is not forbidden (world, no yaw).
+
+        Targets farther than ``max_step`` from the support sole are pulled in to that distance
+        (beyond it the swing leg would be straight: out of reach and singular).
+        """
         target = np.asarray(target_xy, dtype=float)
         rel = target - self.keep_centre
+        dist = float(np.hypot(rel[0], rel[1]))
+        if dist > self.max_step:
+            rel = rel * (self.max_step / dist)
+            target = self.keep_centre + rel
         if not self._forbidden(rel):
             return target.copy()
         sx = float(np.sign(rel[0])) or 1.0

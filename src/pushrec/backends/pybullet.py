@@ -1,0 +1,389 @@
+"""PyBullet backend: the robot of :mod:`pushrec.robot` loaded from generated URDF.
+
+The simulation is PyBullet's own (its own ``BulletClient`` in DIRECT mode, never the module
+global connection): contacts, friction, joint limits and integration. Joints are torque
+controlled (the default velocity motors are switched off, PyBullet's default link damping is
+set to zero), the torques are re-sent every physics step, and so is the push, since PyBullet
+clears external forces after each step.
+
+PyBullet reports a link's centre-of-mass frame, not its URDF frame: poses and velocities are
+converted to the URDF frames, the conventions of :mod:`pushrec.backends.base`. The equations of
+motion the controllers need (mass matrix, bias forces, Jacobians) come from the same robot
+description compiled by MuJoCo, used here only as a rigid-body dynamics library (no floor, no
+contacts, never stepped), evaluated at PyBullet's state.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from pushrec import robot as rb
+from pushrec.backends.base import Dynamics, FootState, Push, RobotState
+
+
+def _quat_wxyz(xyzw: Any) -> np.ndarray:
+    x, y, z, w = xyzw
+    return np.array([w, x, y, z])
+
+
+def _rot(xyzw: Any) -> np.ndarray:
+    return np.array(pybullet.getMatrixFromQuaternion(xyzw)).reshape(3, 3)
+
+
+class PybulletBackend:
+    """One PyBullet simulation of the robot.
+
+    Args:
+        robot: the robot description.
+        timestep: physics step, s.
+        gravity: m/s².
+        solver_iterations: constraint solver iterations per step.
+        erp: error reduction parameter of contacts and joint limits.
+        restitution: coefficient of restitution of the feet and the floor.
+    """
+
+    def __init__(
+        self,
+        robot: rb.RobotDescription,
+        *,
+        timestep: float,
+        gravity: float,
+        solver_iterations: int,
+        erp: float,
+        restitution: float,
+    ) -> None:
+        self.desc = robot
+        self._dt = timestep
+        c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self.client = c
+        c.setGravity(0.0, 0.0, -gravity)
+        c.setTimeStep(timestep)
+        c.setPhysicsEngineParameter(numSolverIterations=solver_iterations, erp=erp, contactERP=erp)
+        friction = robot.cfg.friction
+        plane = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
+        c.changeDynamics(plane, -1, lateralFriction=friction, restitution=restitution)
+        g_floor, m_floor = rb.URDF_COLLISION_GROUPS["floor"]
+        c.setCollisionFilterGroupMask(plane, -1, g_floor, m_floor)
+        self.plane = plane
+        self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
+        path = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
+        path.write_text(rb.to_urdf(robot))
+        flags = (
+            pybullet.URDF_USE_INERTIA_FROM_FILE
+            | pybullet.URDF_USE_SELF_COLLISION
+            | pybullet.URDF_MAINTAIN_LINK_ORDER
+        )
+        self.body = c.loadURDF(str(path), [0, 0, 1], [0, 0, 0, 1], useFixedBase=False, flags=flags)
+        names = rb.joint_names()
+        by_name = {
+            c.getJointInfo(self.body, j)[1].decode(): j for j in range(c.getNumJoints(self.body))
+        }
+        self._joints = [by_name[n] for n in names]
+        link_names = {
+            c.getJointInfo(self.body, j)[12].decode(): j for j in range(c.getNumJoints(self.body))
+        }
+        link_names[rb.TORSO] = -1
+        self._foot_link = {s: link_names[rb.foot_body(s)] for s in rb.SIDES}
+        for lk in robot.links:
+            idx = link_names[lk.name]
+            side = lk.side or "torso"
+            grp, mask = rb.URDF_COLLISION_GROUPS[side]
+            c.setCollisionFilterGroupMask(self.body, idx, grp, mask)
+            c.changeDynamics(
+                self.body,
+                idx,
+                lateralFriction=friction,
+                restitution=restitution,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=lk.damping if lk.joint else 0.0,
+            )
+        c.setJointMotorControlArray(
+            self.body, self._joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self._joints)
+        )
+        self._limits = np.array([robot.link(n).torque_limit for n in self._link_names_of(names)])
+        self._torso_com = np.asarray(robot.link(rb.TORSO).com, dtype=float)
+        # The controllers' model: the same description, compiled by MuJoCo, never stepped.
+        xml = rb.to_mjcf(robot, timestep=timestep, gravity=gravity, floor=False)
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self.model.dof_armature[:] = 0.0  # URDF has no rotor inertia: the model matches the plant
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
+        self._mj_torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
+        self._mj_foot = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.foot_body(s)) for s in rb.SIDES
+        }
+        self._mj_sole = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
+        }
+        self._total_mass = float(m.body_subtreemass[self._mj_torso])
+        self._steps = 0
+        self._push: Push | None = None
+        self._push_steps = (0, 0)
+        self._applied = np.zeros(12)
+        self._last_external = np.zeros(3)
+        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._acc = (np.zeros(3), np.zeros(3))
+        self._synced_at = -1
+
+    def _link_names_of(self, joints: list[str]) -> list[str]:
+        by_joint = {lk.joint: lk.name for lk in self.desc.links if lk.joint}
+        return [by_joint[j] for j in joints]
+
+    # --- properties -------------------------------------------------------------------------
+    @property
+    def timestep(self) -> float:
+        """Physics step, s."""
+        return self._dt
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self._steps * self._dt
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """(12,) joint torque limits, N·m."""
+        return self._limits.copy()
+
+    # --- set-up -----------------------------------------------------------------------------
+    def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
+        """Place the robot at rest; PyBullet's base pose is its CoM frame."""
+        c = self.client
+        w, x, y, z = base_quat
+        xyzw = [x, y, z, w]
+        com = np.asarray(base_pos) + _rot(xyzw) @ self._torso_com
+        c.resetBasePositionAndOrientation(self.body, com.tolist(), xyzw)
+        c.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        for j, angle in zip(self._joints, q, strict=True):
+            c.resetJointState(self.body, j, float(angle), 0.0)
+        self._after_reset(0)
+
+    def _after_reset(self, steps: int) -> None:
+        self._steps = steps
+        self._period_contacts, self._period_other = self._contacts()
+        self._push = None
+        self._prev = None
+        self._acc = (np.zeros(3), np.zeros(3))
+        self._synced_at = -1
+
+    def snapshot(self) -> np.ndarray:
+        """A saved PyBullet world state (its id) and the step counter."""
+        sid = self.client.saveState()
+        return np.array([float(sid), float(self._steps)])
+
+    def restore(self, snap: np.ndarray) -> None:
+        """Return to a snapshot taken by :meth:`snapshot`."""
+        self.client.restoreState(stateId=int(snap[0]))
+        self._after_reset(round(snap[1]))
+
+    def schedule_push(self, push: Push | None) -> None:
+        """Apply ``push`` during [start, start + duration), re-sent every physics step."""
+        self._push = push
+        if push is not None:
+            start = round(push.start / self._dt)
+            self._push_steps = (start, start + round(push.duration / self._dt))
+
+    # --- stepping ---------------------------------------------------------------------------
+    def step(self, torques: np.ndarray, n: int) -> None:
+        """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
+        c, body = self.client, self.body
+        tau = np.clip(torques, -self._limits, self._limits)
+        forces = tau.tolist()
+        sums = {side: [0.0, np.zeros(3)] for side in rb.SIDES}
+        other = False
+        for _ in range(n):
+            c.setJointMotorControlArray(body, self._joints, pybullet.TORQUE_CONTROL, forces=forces)
+            self._last_external = np.zeros(3)
+            if self._push is not None and self._push_steps[0] <= self._steps < self._push_steps[1]:
+                pos, orn = c.getBasePositionAndOrientation(body)
+                rot = _rot(orn)
+                origin = np.asarray(pos) - rot @ self._torso_com
+                point = origin + rot @ np.asarray(self._push.point)
+                c.applyExternalForce(
+                    body, -1, self._push.force.tolist(), point.tolist(), pybullet.WORLD_FRAME
+                )
+                self._last_external = np.asarray(self._push.force, dtype=float)
+            c.stepSimulation()
+            self._steps += 1
+            step_contacts, step_other = self._contacts()
+            other = other or step_other
+            for side, (fn, cop) in step_contacts.items():
+                sums[side][0] += fn
+                sums[side][1] = sums[side][1] + fn * cop
+        # PyBullet's contacts are impulsive: report the period's mean force (and its CoP), so a
+        # landing impulse inside the period is not missed by sampling only its last step.
+        self._period_contacts = {
+            side: (f / n, m / f if f > 1e-9 else np.zeros(3)) for side, (f, m) in sums.items()
+        }
+        self._period_other = other
+        self._applied = tau
+
+    # --- reading ----------------------------------------------------------------------------
+    def _sync(self) -> None:
+        """Copy PyBullet's state into the dynamics model (URDF frames, MuJoCo coordinates)."""
+        if self._synced_at == self._steps:
+            return
+        c, body, d = self.client, self.body, self.data
+        pos, orn = c.getBasePositionAndOrientation(body)
+        lin, ang = c.getBaseVelocity(body)
+        rot = _rot(orn)
+        offset = rot @ self._torso_com
+        origin = np.asarray(pos) - offset
+        w = np.asarray(ang)
+        v_origin = np.asarray(lin) - np.cross(w, offset)
+        js = c.getJointStates(body, self._joints)
+        d.qpos[0:3] = origin
+        d.qpos[3:7] = _quat_wxyz(orn)
+        d.qpos[self._qadr] = [s[0] for s in js]
+        d.qvel[0:3] = v_origin
+        d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
+        d.qvel[6:] = [s[1] for s in js]
+        mujoco.mj_forward(self.model, d)
+        mujoco.mj_subtreeVel(self.model, d)
+        self._synced_at = self._steps
+
+    def _contacts(self) -> tuple[dict[str, tuple[float, np.ndarray]], bool]:
+        totals = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
+        other = False
+        foot_of = {v: k for k, v in self._foot_link.items()}
+        for cp in self.client.getContactPoints(bodyA=self.body, bodyB=self.plane):
+            link, fn = cp[3], cp[9]
+            side = foot_of.get(link)
+            if side is None:
+                other = other or fn > 0.0
+                continue
+            totals[side][0] += fn
+            totals[side][1] = totals[side][1] + fn * np.asarray(cp[6])
+        out = {s: (t[0], t[1] / t[0] if t[0] > 1e-9 else np.zeros(3)) for s, t in totals.items()}
+        return out, other
+
+    def state(self) -> RobotState:
+        """The robot's state now (PyBullet's, in the URDF frames)."""
+        self._sync()
+        m, d = self.model, self.data
+        t = self.time
+        b = self._mj_torso
+        com = d.subtree_com[b].copy()
+        com_vel = d.subtree_linvel[b].copy()
+        angmom = d.subtree_angmom[b].copy()
+        prev = self._prev
+        if prev is not None and t > prev[0]:
+            inv = 1.0 / (t - prev[0])
+            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
+        self._prev = (t, com_vel, angmom)
+        contacts, other = self._period_contacts, self._period_other
+        feet = {}
+        vel6 = np.zeros(6)
+        for s in rb.SIDES:
+            sid = self._mj_sole[s]
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
+            fn, cop = contacts[s]
+            pos = d.site_xpos[sid].copy()
+            feet[s] = FootState(
+                pos=pos,
+                rot=d.site_xmat[sid].reshape(3, 3).copy(),
+                lin_vel=vel6[3:6].copy(),
+                ang_vel=vel6[0:3].copy(),
+                normal_force=fn,
+                cop=cop if fn > 0 else pos,
+            )
+        base_rot = d.xmat[b].reshape(3, 3).copy()
+        return RobotState(
+            time=t,
+            com=com,
+            com_vel=com_vel,
+            com_acc=self._acc[0],
+            angmom=angmom,
+            angmom_rate=self._acc[1],
+            base_pos=d.qpos[0:3].copy(),
+            base_rot=base_rot,
+            base_lin_vel=d.qvel[0:3].copy(),
+            base_ang_vel=base_rot @ d.qvel[3:6],
+            q=d.qpos[self._qadr].copy(),
+            qd=d.qvel[6:].copy(),
+            feet=feet,
+            other_contact=other,
+        )
+
+    def dynamics(self) -> Dynamics:
+        """Equations of motion at PyBullet's current state (the MuJoCo-compiled model)."""
+        self._sync()
+        m, d = self.model, self.data
+        nv = m.nv
+        mass = np.zeros((nv, nv))
+        mujoco.mj_fullM(m, d, mass)
+        jac: dict[str, np.ndarray] = {}
+        jdv: dict[str, np.ndarray] = {}
+        for s in rb.SIDES:
+            point = d.site_xpos[self._mj_sole[s]]
+            j = np.zeros((6, nv))
+            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, self._mj_foot[s])
+            jd = np.zeros((6, nv))
+            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, self._mj_foot[s])
+            jac[s], jdv[s] = j, jd @ d.qvel
+        return Dynamics(
+            mass_matrix=mass,
+            bias=d.qfrc_bias - d.qfrc_passive,
+            foot_jac=jac,
+            foot_jacdot_v=jdv,
+            total_mass=self._total_mass,
+        )
+
+    def applied_torques(self) -> np.ndarray:
+        """The joint torques sent in the last physics step, N·m."""
+        return self._applied.copy()
+
+    def external_force(self) -> np.ndarray:
+        """The push force applied in the last physics step, N."""
+        return self._last_external.copy()
+
+    def warnings(self) -> dict[str, int]:
+        """PyBullet raises no warnings of its own; a non-finite state shows as instability."""
+        return {} if not self.unstable() else {"non_finite_state": 1}
+
+    def unstable(self) -> bool:
+        """Whether the base pose or velocity stopped being finite."""
+        pos, orn = self.client.getBasePositionAndOrientation(self.body)
+        lin, ang = self.client.getBaseVelocity(self.body)
+        return not bool(np.all(np.isfinite([*pos, *orn, *lin, *ang])))
+
+    def render(
+        self, *, width: int, height: int, markers: list[dict[str, object]], camera: dict[str, float]
+    ) -> np.ndarray:
+        """An RGB frame from PyBullet's software renderer (markers are not drawn)."""
+        c = self.client
+        view = c.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=list(camera["lookat"]),  # type: ignore[call-overload]
+            distance=camera["distance"],
+            yaw=camera["azimuth"] + 90.0,
+            pitch=camera["elevation"],
+            roll=0.0,
+            upAxisIndex=2,
+        )
+        proj = c.computeProjectionMatrixFOV(
+            fov=45.0, aspect=width / height, nearVal=0.05, farVal=20.0
+        )
+        _, _, rgba, _, _ = c.getCameraImage(
+            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+
+    def close(self) -> None:
+        """Disconnect from PyBullet."""
+        if getattr(self, "client", None) is not None:
+            with contextlib.suppress(pybullet.error):
+                self.client.disconnect()
+            self.client = None  # type: ignore[assignment]
+        self._dir.cleanup()
