@@ -2,7 +2,7 @@
 
     python bench/trial_speed.py [--backend mujoco] [--repeats 3] [hydra overrides ...]
 
-Raw physics: ``mj_step(model, data, nstep)`` (stepping inside MuJoCo, no Python per step)
+Raw physics: MuJoCo's ``mj_step(model, data, nstep)`` or PyBullet's ``stepSimulation()``
 from the settled initial state. Trial loop: ``Simulation.run`` on a fixed set of pushes with
 the default controller and control rate. Prints a table, then one JSON line.
 """
@@ -27,19 +27,33 @@ PUSHES = [(f, a) for f in (150.0, 350.0, 550.0) for a in (0.0, 90.0, 180.0, -45.
 
 
 def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
-    """Raw physics speed: torques held, stepping inside the simulator."""
-    import mujoco
+    """Raw physics speed on the same model from the same state, torques held.
 
+    MuJoCo: ``mj_step(model, data, nstep)``. PyBullet: ``stepSimulation()`` in a loop, the
+    torques sent once (the trial loop re-sends them every step).
+    """
     be = sim.backend
-    m, d = be.model, be.data  # type: ignore[attr-defined]
     state = sim.initial_state()
     tau = sim.stepping_system((0.0, 0.0))(state, be.dynamics())
     done, elapsed = 0, 0.0
     while done < steps:
         be.restore(sim.initial)
-        d.ctrl[:] = tau
-        t = time.perf_counter()
-        mujoco.mj_step(m, d, chunk)
+        if hasattr(be, "client"):  # PyBullet
+            import pybullet
+
+            c = be.client
+            c.setJointMotorControlArray(
+                be.body, be._joints, pybullet.TORQUE_CONTROL, forces=tau.tolist()
+            )
+            t = time.perf_counter()
+            for _ in range(chunk):
+                c.stepSimulation()
+        else:
+            import mujoco
+
+            be.data.ctrl[:] = tau
+            t = time.perf_counter()
+            mujoco.mj_step(be.model, be.data, chunk)
         elapsed += time.perf_counter() - t
         done += chunk
     return done / elapsed

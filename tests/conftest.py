@@ -33,12 +33,36 @@ def compose_cfg() -> Callable[..., DictConfig]:
     return _compose
 
 
+BACKENDS = ("mujoco", "pybullet")
+_SIMS: dict[str, Simulation] = {}
+
+
+def simulation(compose_cfg: Callable[..., DictConfig], backend: str) -> Simulation:
+    """A settled simulation per backend, built once per session."""
+    if backend not in _SIMS:
+        _SIMS[backend] = Simulation(compose_cfg(f"backend={backend}"))
+    return _SIMS[backend]
+
+
 @pytest.fixture(scope="session")
 def sim(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
     """The default MuJoCo simulation, settled once for the whole session."""
-    s = Simulation(compose_cfg())
-    yield s
-    s.close()
+    yield simulation(compose_cfg, "mujoco")
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend_sim(
+    request: pytest.FixtureRequest, compose_cfg: Callable[..., DictConfig]
+) -> Simulation:
+    """The same test body on every backend."""
+    return simulation(compose_cfg, request.param)
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Release the simulators."""
+    for s in _SIMS.values():
+        s.close()
+    _SIMS.clear()
 
 
 def pushrec(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:

@@ -113,3 +113,61 @@ def test_stepping_under_noise_raises_no_warning(sim: Simulation) -> None:
         tau = base(s, be.dynamics()) + rng.normal(0.0, 0.05, 12) * be.torque_limits
         be.step(tau, sim.decimation)
     assert be.warnings() == {}
+
+
+@pytest.fixture(scope="module")
+def bullet(compose_cfg):
+    from hydra.utils import instantiate
+    from omegaconf import OmegaConf
+
+    cfg = compose_cfg("backend=pybullet")
+    desc = rb.describe(OmegaConf.to_object(cfg.robot))  # type: ignore[arg-type]
+    be = instantiate(cfg.backend, _partial_=True)(robot=desc)
+    yield be
+    be.close()
+
+
+def test_urdf_as_loaded_by_pybullet_matches_the_compiled_mjcf(
+    bullet, model: mujoco.MjModel
+) -> None:
+    import pybullet
+
+    c, body = bullet.client, bullet.body
+    names = {c.getJointInfo(body, j)[12].decode(): j for j in range(c.getNumJoints(body))}
+    names[rb.TORSO] = -1
+    assert len(names) == model.nbody - 1 == 13
+    for name, link in names.items():
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        info = c.getDynamicsInfo(body, link)
+        assert info[0] == pytest.approx(model.body_mass[bid], rel=0.01), name
+        np.testing.assert_allclose(info[2], model.body_inertia[bid], rtol=0.01, err_msg=name)
+        np.testing.assert_allclose(info[3], model.body_ipos[bid], atol=1e-6, err_msg=name)
+    for j in range(c.getNumJoints(body)):
+        ji = c.getJointInfo(body, j)
+        assert ji[2] == pybullet.JOINT_REVOLUTE
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, ji[1].decode())
+        np.testing.assert_allclose(ji[13], model.jnt_axis[jid], atol=1e-9)
+        np.testing.assert_allclose([ji[8], ji[9]], model.jnt_range[jid], rtol=0.01, atol=1e-9)
+        act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, ji[1].decode())
+        assert ji[10] == pytest.approx(model.actuator_forcerange[act][1], rel=0.01)
+
+
+def test_standing_com_height_agrees_between_the_loaded_models(
+    bullet, model: mujoco.MjModel
+) -> None:
+    c, body = bullet.client, bullet.body
+    bullet.set_configuration(
+        np.array([0.0, 0.0, TABLE_I["leg_length"]]), np.array([1.0, 0, 0, 0]), np.zeros(12)
+    )
+    masses, points = [], []
+    for link in range(-1, c.getNumJoints(body)):
+        masses.append(c.getDynamicsInfo(body, link)[0])
+        pos = (
+            c.getBasePositionAndOrientation(body)[0] if link < 0 else c.getLinkState(body, link)[0]
+        )
+        points.append(pos)
+    com_pb = np.average(np.array(points), axis=0, weights=masses)
+    d = _standing(model)
+    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
+    assert com_pb[2] == pytest.approx(float(d.subtree_com[torso][2]), rel=0.01)
+    assert com_pb[2] == pytest.approx(TABLE_I["standing_com_height"], rel=0.01)

@@ -1,4 +1,7 @@
-"""Whole trials on MuJoCo: honest physics, balance, capture regions, negative controls."""
+"""Whole trials: honest physics, balance, capture regions, negative controls.
+
+Tests taking ``backend_sim`` run the same body on MuJoCo and on PyBullet.
+"""
 
 from __future__ import annotations
 
@@ -62,7 +65,10 @@ class StepAudit:
         self.sim.backend.step = self._orig  # type: ignore[method-assign]
 
 
-def test_no_external_force_outside_the_push_and_torques_within_limits(sim: Simulation) -> None:
+def test_no_external_force_outside_the_push_and_torques_within_limits(
+    backend_sim: Simulation,
+) -> None:
+    sim = backend_sim
     t_push = sim.t0 + float(sim.cfg.trial.push_start)
     audit = StepAudit(sim, (t_push, t_push + 0.05))
     try:
@@ -75,7 +81,8 @@ def test_no_external_force_outside_the_push_and_torques_within_limits(sim: Simul
     assert audit.over == 0
 
 
-def test_undisturbed_balance_for_five_seconds(sim: Simulation) -> None:
+def test_undisturbed_balance_for_five_seconds(backend_sim: Simulation) -> None:
+    sim = backend_sim
     th = sim.thresholds
     late: list[bool] = []
     left_forces: list[float] = []
@@ -95,12 +102,18 @@ def test_undisturbed_balance_for_five_seconds(sim: Simulation) -> None:
 
 
 @pytest.mark.parametrize("angle", DIRECTIONS_150)
-def test_150N_has_a_capture_point_on_a_5x5_grid(sim: Simulation, angle: float) -> None:
-    r = first(sim, push(150.0, angle), centre_out(offset_grid(5, 0.15)), {"stopped"})
+def test_150N_has_a_capture_point_on_a_5x5_grid(backend_sim: Simulation, angle: float) -> None:
+    r = first(backend_sim, push(150.0, angle), centre_out(offset_grid(5, 0.15)), {"stopped"})
     assert r is not None, f"no capture point for 150 N at {angle:.1f}°"
 
 
-@pytest.mark.parametrize(("force", "angle"), [(350.0, 0.0), (350.0, 90.0), (550.0, 0.0)])
+def test_350N_forward_15x15_grid_holds_a_capture_point_and_a_fall(backend_sim: Simulation) -> None:
+    grid = centre_out(offset_grid(15, 0.15))
+    assert first(backend_sim, push(350.0, 0.0), grid, {"stopped"}) is not None
+    assert first(backend_sim, push(350.0, 0.0), grid[::-1], {"fell"}) is not None
+
+
+@pytest.mark.parametrize(("force", "angle"), [(350.0, 90.0), (550.0, 0.0)])
 def test_15x15_grid_holds_a_capture_point_and_a_fall(
     sim: Simulation, force: float, angle: float
 ) -> None:
@@ -122,6 +135,23 @@ def test_negative_control_stepping_behind_the_com_never_stops(
     off = -0.4 * np.array([np.cos(a), np.sin(a)])  # towards the stance foot's side of the CoM
     r = sim.run(TrialSpec(push=push(350.0, angle), offset=(float(off[0]), float(off[1]))))
     assert r.outcome in ("fell", "stepped")
+
+
+def test_same_spec_twice_same_time_series_finite_and_known_outcomes(
+    backend_sim: Simulation,
+) -> None:
+    from pushrec.trial import OUTCOMES
+
+    spec = TrialSpec(push=push(350.0, 30.0), record=True)
+    a, b = backend_sim.run(spec), backend_sim.run(spec)
+    assert a.timeseries is not None and b.timeseries is not None
+    for key, col in a.timeseries.items():
+        np.testing.assert_array_equal(col, b.timeseries[key], err_msg=key)
+        if col.dtype.kind == "f":
+            assert np.all(np.isfinite(col)), key
+    for force, angle in [(0.0, 0.0), (150.0, 90.0), (350.0, 180.0), (550.0, -45.0)]:
+        r = backend_sim.run(TrialSpec(push=push(force, angle)))
+        assert r.outcome in OUTCOMES and r.outcome != "error", r.message
 
 
 def test_pushed_trial_measures_are_consistent(sim: Simulation) -> None:

@@ -285,6 +285,9 @@ def _f(v: tuple[float, ...] | list[float] | np.ndarray) -> str:
     return " ".join(f"{x:.6g}" for x in v)
 
 
+# Colours of the two legs and the torso in pictures (both simulators).
+_RGBA = {"left": "0.35 0.55 0.85 1", "right": "0.85 0.45 0.35 1", "torso": "0.75 0.75 0.72 1"}
+
 # Collision filtering: floor (bit 1) touches everything; the left leg (bit 2) and the right
 # leg (bit 4) touch each other and the floor but not themselves; the torso (bit 8) only the floor.
 _CONTACT_BITS = {"floor": (1, 1), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
@@ -377,9 +380,9 @@ def to_mjcf(
     <quality shadowsize="0"/>
   </visual>
   <default>
-    <default class="left"><geom rgba="0.35 0.55 0.85 1"/></default>
-    <default class="right"><geom rgba="0.85 0.45 0.35 1"/></default>
-    <default class="torso"><geom rgba="0.75 0.75 0.72 1"/></default>
+    <default class="left"><geom rgba="{_RGBA["left"]}"/></default>
+    <default class="right"><geom rgba="{_RGBA["right"]}"/></default>
+    <default class="torso"><geom rgba="{_RGBA["torso"]}"/></default>
   </default>
   <asset>
     <texture name="grid" type="2d" builtin="checker" width="256" height="256"
@@ -428,9 +431,11 @@ def to_urdf(desc: RobotDescription) -> str:
             f'    <inertial><origin xyz="{_f(lk.com)}" rpy="0 0 0"/><mass value="{lk.mass:.6g}"/>'
             f"<inertia {inertia}/></inertial>"
         )
+        part = lk.side or "torso"
+        colour = f'<material name="{part}"><color rgba="{_RGBA[part]}"/></material>'
         for g in lk.geoms:
             shape = f'<origin xyz="{_f(g.pos)}" rpy="0 0 0"/><geometry>{_urdf_geom(g)}</geometry>'
-            lines.append(f"    <visual>{shape}</visual>")
+            lines.append(f"    <visual>{shape}{colour}</visual>")
             if g.collide:
                 lines.append(f"    <collision>{shape}</collision>")
         lines.append("  </link>")
