@@ -188,3 +188,18 @@ def test_bad_keys_fail_before_any_trial(
     assert named in proc.stderr
     assert allowed in proc.stderr
     assert not (tmp_path / "cache").exists()  # nothing ran
+
+
+def test_learned_on_mujoco_tested_on_pybullet(tmp_path: Path) -> None:
+    s = summary_of(
+        pushrec(
+            "experiment=offline_smoke",
+            "evaluate.test_backend=pybullet",
+            f"cache.dir={tmp_path}/cache",
+            "tracking=none",
+            f"hydra.run.dir={tmp_path}/x",
+        )
+    )
+    assert s["test.backend"] == "PybulletBackend"
+    assert s["test.simulated"] == 2 * s["test.trials"]  # nothing from MuJoCo was re-used
+    assert s["test.lipm.errors"] == s["test.learned.errors"] == 0

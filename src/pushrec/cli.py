@@ -15,13 +15,11 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import get_method
 from omegaconf import DictConfig, OmegaConf
 
-from pushrec.config import register
+from pushrec.config import CONF_DIR, register
 from pushrec.tracking import tracked
 
 log = logging.getLogger("pushrec")
 register()
-# conf/ sits at the repository root, beside src/ (install with ``pip install -e .``).
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
 def _first_of_sweep(value: str) -> str:

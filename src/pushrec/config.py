@@ -8,10 +8,14 @@ types, so a misspelt key fails at start with its name. Fields have no defaults o
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Optional, TypeVar
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+# conf/ sits at the repository root, beside src/ (install with ``pip install -e .``).
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 T = TypeVar("T")
 
@@ -363,6 +367,7 @@ class EvaluateConfig:
     oracle: bool = MISSING
     oracle_grid: OracleGridConfig = field(default_factory=lambda: OracleGridConfig())
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
+    test_backend: Optional[str] = MISSING  # noqa: UP045 - test on another simulator (null: same)
 
 
 @dataclass

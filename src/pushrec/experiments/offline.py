@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from pushrec import evaluation as ev
 from pushrec import plots
-from pushrec.config import OfflineProtocolConfig, to_schema
+from pushrec.config import CONF_DIR, OfflineProtocolConfig, to_schema
 from pushrec.learners.base import OffsetSample, build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
@@ -35,6 +35,25 @@ def open_store(cfg: DictConfig) -> TrialStore | None:
     if not cfg.cache.enabled:
         return None
     return TrialStore(Path(str(cfg.cache.dir)) / "trials.sqlite")
+
+
+def test_config(cfg: DictConfig) -> DictConfig:
+    """The config the test trials run under.
+
+    ``evaluate.test_backend`` (e.g. ``pybullet``) swaps the simulator, so that offsets learned
+    on one backend are tested on the other.
+    """
+    name = cfg.evaluate.test_backend
+    if not name:
+        return cfg
+    path = CONF_DIR / "backend" / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in (CONF_DIR / "backend").glob("*.yaml"))
+        raise ValueError(f"evaluate.test_backend={name!r}; expected one of {known}")
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    assert isinstance(plain, dict)
+    plain["backend"] = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    return OmegaConf.create(plain)
 
 
 def _pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
@@ -109,19 +128,21 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         learner.save(out_dir / "learner.pkl")
         test_pushes = _pushes(proto, "test")
         lkey = fingerprint(learner)
+        tcfg = test_config(cfg)
         lipm_sweep = _sweep(
-            cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in test_pushes], store, "test: LIPM"
+            tcfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in test_pushes], store, "test: LIPM"
         )
         learned_sweep = _sweep(
-            cfg,
+            tcfg,
             [TrialSpec(push=p, offset=None, learner_key=lkey) for p in test_pushes],
             store,
             "test: learned",
             learner=learner,
         )
         summary = _summary(cfg, tr, test_pushes, lipm_sweep, learned_sweep)
+        summary["test.backend"] = str(tcfg.backend._target_).rsplit(".", 1)[-1]
         if cfg.evaluate.oracle:
-            summary.update(_oracle(cfg, proto, test_pushes, learned_sweep.results, store))
+            summary.update(_oracle(tcfg, proto, test_pushes, learned_sweep.results, store))
         _write_tables(out_dir, tr, test_pushes, lipm_sweep.results, learned_sweep.results)
         _figures(cfg, out_dir, tr, learner, test_pushes, lipm_sweep.results, learned_sweep.results)
     finally:
