@@ -51,9 +51,15 @@ def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path)
         assert col in header
 
 
-def test_undisturbed_trial_and_film_strip(tmp_path: Path) -> None:
+@pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
+def test_undisturbed_trial_and_film_strip(tmp_path: Path, backend: str) -> None:
     out, _ = run_cli(
-        tmp_path, "push.force=0", "trial.duration=1.0", "render=true", "filmstrip.frames=4"
+        tmp_path,
+        f"backend={backend}",
+        "push.force=0",
+        "trial.duration=1.0",
+        "render=true",
+        "filmstrip.frames=4",
     )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["outcome"] == "stopped"
@@ -65,3 +71,14 @@ def test_undisturbed_trial_and_film_strip(tmp_path: Path) -> None:
     img = mpimg.imread(out / "filmstrip.png")
     assert img.shape[0] > 100 and img.shape[1] > 300
     assert img[..., :3].std() > 0.05  # a picture, not a blank canvas
+
+
+def test_capture_region_experiment_writes_its_figure(tmp_path: Path) -> None:
+    out, _ = run_cli(
+        tmp_path, "experiment=grid", "push.force=350", "grid.n=3", f"cache.dir={tmp_path}/cache"
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["trials"] == 9
+    assert summary["capture_points"] == summary["outcomes.stopped"]
+    assert (out / "fig2_capture_grid.png").stat().st_size > 10_000
+    assert (out / "grid.csv").read_text().count("\n") == 10

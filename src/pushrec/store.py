@@ -64,6 +64,13 @@ def trial_key(spec: TrialSpec, fingerprint: str) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+def open_store(cfg: DictConfig) -> TrialStore | None:
+    """The shared results store of a run, or None with ``cache.enabled=false``."""
+    if not cfg.cache.enabled:
+        return None
+    return TrialStore(Path(str(cfg.cache.dir)) / "trials.sqlite")
+
+
 class TrialStore:
     """Finished trials keyed by :func:`trial_key`.
 

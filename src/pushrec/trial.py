@@ -9,11 +9,9 @@ numerical failure (the outcome is then ``error`` with the message).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import traceback
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -127,6 +125,8 @@ class TrialResult:
             "decision_time": num(self.decision_time),
             "touchdown_time": num(self.touchdown_time),
             "top_of_stance_time": num(self.top_of_stance_time),
+            "capture_step_duration": num(self.capture_step_duration),
+            "stopping_duration": num(self.stopping_duration),
             "final_com_velocity": vec(self.final_com_vel),
             "end_time": num(self.end_time),
         }
@@ -352,8 +352,3 @@ class Simulation:
         }
         for k, v in row.items():
             rec.setdefault(k, []).append(v)
-
-
-def spec_hash(spec: TrialSpec) -> str:
-    """A stable short hash of a trial spec."""
-    return hashlib.sha256(json.dumps(asdict(spec), sort_keys=True).encode()).hexdigest()[:16]

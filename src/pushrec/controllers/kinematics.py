@@ -14,7 +14,14 @@ from pushrec import robot as rb
 
 
 def rot_axis(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarray:
-    """Rotation matrix about a unit axis (Rodrigues)."""
+    """Rotation matrix about a unit axis (Rodrigues; the coordinate axes directly)."""
+    c, s = math.cos(angle), math.sin(angle)
+    if tuple(axis) == (1.0, 0.0, 0.0):
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    if tuple(axis) == (0.0, 1.0, 0.0):
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    if tuple(axis) == (0.0, 0.0, 1.0):
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     a = np.asarray(axis, dtype=float)
     k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
     return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
@@ -42,23 +49,6 @@ def yaw_of(rot: np.ndarray) -> float:
     return math.atan2(float(rot[1, 0]), float(rot[0, 0]))
 
 
-def quat_from_rot(rot: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix."""
-    w = np.sqrt(max(0.0, 1.0 + np.trace(rot))) / 2.0
-    if w > 1e-6:
-        return np.array(
-            [
-                w,
-                (rot[2, 1] - rot[1, 2]) / (4 * w),
-                (rot[0, 2] - rot[2, 0]) / (4 * w),
-                (rot[1, 0] - rot[0, 1]) / (4 * w),
-            ]
-        )
-    v = rotvec(rot)
-    ang = np.linalg.norm(v)
-    return np.concatenate([[np.cos(ang / 2)], np.sin(ang / 2) * v / ang])
-
-
 class Kinematics:
     """Forward kinematics, CoM and leg IK of a robot description (torso frame based).
 
@@ -79,6 +69,15 @@ class Kinematics:
             for s in rb.SIDES
         }
         self.leg_length = cfg.leg_length
+        self._sole_offset = np.array([0.0, 0.0, -cfg.ankle_height])
+        by_name = {lk.name: lk for lk in desc.links}
+        self._chains: dict[str, list[tuple[rb.Link, np.ndarray, int]]] = {}
+        for side in rb.SIDES:
+            chain, node = [], by_name[rb.foot_body(side)]
+            while node.parent is not None:
+                chain.append((node, np.asarray(node.pos, dtype=float), self._qi[node.name]))
+                node = by_name[node.parent]
+            self._chains[side] = chain[::-1]
         by_joint = {lk.joint: lk.range_deg for lk in desc.links if lk.joint}
         self.joint_ranges = np.radians(np.array([by_joint[n] for n in names]))  # (12, 2), rad
 
@@ -105,9 +104,12 @@ class Kinematics:
         return acc / self.mass
 
     def sole(self, q: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """Sole centre position and foot rotation in the torso frame."""
-        p, r = self.frames(q)[rb.foot_body(side)]
-        return p + r @ np.array([0.0, 0.0, -self.desc.cfg.ankle_height]), r
+        """Sole centre position and foot rotation in the torso frame (walks one leg only)."""
+        pos, rot = np.zeros(3), np.eye(3)
+        for lk, offset, qi in self._chains[side]:
+            pos = pos + rot @ offset
+            rot = rot @ rot_axis(lk.axis, float(q[qi]))
+        return pos + rot @ self._sole_offset, rot
 
     def leg_ik(
         self,

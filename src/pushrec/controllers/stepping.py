@@ -54,7 +54,6 @@ class SteppingControlSystem:
         self.phase = "balance"
         self.swing: SwingTrajectory | None = None
         self.decision_time: float | None = None
-        self.first_query: StepQuery | None = None
         self.query: StepQuery | None = None
         self.touchdown_time: float | None = None
         self.cop = np.zeros(2)
@@ -73,6 +72,7 @@ class SteppingControlSystem:
         return self.touchdown_time is not None
 
     def _ask(self, state: RobotState, first: bool, contact_time: float) -> None:
+        """Query the calculator (the first query is the decision event)."""
         ttd = contact_time - state.time
         if not self.calculator.accepts_query(first=first, time_to_touchdown=ttd):
             return
@@ -81,8 +81,6 @@ class SteppingControlSystem:
             state, support=self.support, cop=self._cop(state, self._beta), time_to_touchdown=ttd
         )
         self.query = self.calculator(decision)
-        if first:
-            self.first_query = self.query
 
     def _steering_gain(self, state: RobotState, ttd: float) -> float:
         """β that sends the LIPM capture point to ``step_distance`` from the support sole.

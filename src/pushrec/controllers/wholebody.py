@@ -9,7 +9,9 @@ desired acceleration. With ``M v̇ + h = Sᵀτ + J_cᵀλ`` the unknown acceler
 - the free-foot rows: ``J_f v̇ = a_f − J̇_f v``,
 
 and the joint torques follow from the actuated rows: ``τ = M_a v̇ + h_a − J_c,aᵀ λ``.
-The system is solved with a small Tikhonov term so that a straight leg stays finite.
+The system is solved with a small Tikhonov term so that a straight leg stays finite. With a
+joint-space free-leg task its accelerations are known and only the base and support-leg
+accelerations (12) are solved for.
 """
 
 from __future__ import annotations
@@ -52,31 +54,38 @@ def support_torques(
     """
     m = dyn.mass_matrix
     jc = dyn.foot_jac[support]
-    jf = dyn.foot_jac[free]
     nv = m.shape[0]
-    a = np.empty((18, nv))
-    b = np.empty(18)
-    a[0:N_BASE] = m[0:N_BASE]
-    b[0:N_BASE] = jc[:, 0:N_BASE].T @ wrench - dyn.bias[0:N_BASE]
-    a[6:12] = jc
-    b[6:12] = -dyn.foot_jacdot_v[support] - contact_damping * support_vel
-    if free_qdd is not None:
-        start = N_BASE + (0 if free == "left" else 6)
-        a[12:18] = 0.0
-        a[12:18, start : start + 6] = np.eye(6)
-        b[12:18] = free_qdd
-    else:
-        assert free_acc is not None, "give free_acc or free_qdd"
-        a[12:18] = jf
-        b[12:18] = free_acc - dyn.foot_jacdot_v[free]
+    sup = slice(N_BASE + (0 if support == "left" else 6), N_BASE + (6 if support == "left" else 12))
+    fre = slice(N_BASE + (0 if free == "left" else 6), N_BASE + (6 if free == "left" else 12))
+    rhs_base = jc[:, 0:N_BASE].T @ wrench - dyn.bias[0:N_BASE]
+    rhs_contact = -dyn.foot_jacdot_v[support] - contact_damping * support_vel
     # Scale the base rows (mass-sized) to unit size so the regularisation weighs rows alike.
     scale = 1.0 / dyn.total_mass
-    a[0:N_BASE] *= scale
-    b[0:N_BASE] *= scale
-    at = a.T
-    lhs = at @ a
-    lhs.flat[:: nv + 1] += regularization**2
-    vdot = np.linalg.solve(lhs, at @ b)
+    if free_qdd is not None:
+        # Joint-space free leg: its accelerations are known; 12 unknowns (base, support leg).
+        cols = np.r_[0:N_BASE, sup]
+        a = np.empty((12, 12))
+        a[0:N_BASE] = m[0:N_BASE, cols] * scale
+        a[N_BASE:] = jc[:, cols]
+        b = np.concatenate([(rhs_base - m[0:N_BASE, fre] @ free_qdd) * scale, rhs_contact])
+        at = a.T
+        lhs = at @ a
+        lhs.flat[::13] += regularization**2
+        vdot = np.zeros(nv)
+        vdot[cols] = np.linalg.solve(lhs, at @ b)
+        vdot[fre] = free_qdd
+    else:
+        assert free_acc is not None, "give free_acc or free_qdd"
+        jf = dyn.foot_jac[free]
+        a = np.empty((18, nv))
+        a[0:N_BASE] = m[0:N_BASE] * scale
+        a[6:12] = jc
+        a[12:18] = jf
+        b = np.concatenate([rhs_base * scale, rhs_contact, free_acc - dyn.foot_jacdot_v[free]])
+        at = a.T
+        lhs = at @ a
+        lhs.flat[:: nv + 1] += regularization**2
+        vdot = np.linalg.solve(lhs, at @ b)
     return m[N_BASE:] @ vdot + dyn.bias[N_BASE:] - jc[:, N_BASE:].T @ wrench
 
 

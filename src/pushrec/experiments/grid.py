@@ -18,6 +18,7 @@ from pushrec.experiments.trial import push_from_cfg
 from pushrec.parallel import map_trials
 from pushrec.plots import capture_grid_figure
 from pushrec.protocols import offset_grid
+from pushrec.store import open_store
 from pushrec.trial import TrialResult, TrialSpec
 
 
@@ -40,12 +41,19 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     push = push_from_cfg(cfg)
     offsets = offset_grid(int(cfg.grid.n), float(cfg.grid.span))
     specs = [TrialSpec(push=push, offset=(float(dx), float(dy))) for dx, dy in offsets]
-    nominal = map_trials(
-        cfg, [TrialSpec(push=push, offset=(0.0, 0.0))], n_jobs=1, batch_size=1, desc="LIPM"
-    )[0]
-    results = map_trials(
-        cfg, specs, n_jobs=int(cfg.parallel.n_jobs), batch_size=int(cfg.parallel.batch_size)
-    )
+    store = open_store(cfg)
+    try:
+        nominal = map_trials(
+            cfg, [TrialSpec(push=push, offset=(0.0, 0.0))], n_jobs=1, batch_size=1, store=store
+        ).results[0]
+        par = cfg.parallel
+        sweep = map_trials(
+            cfg, specs, n_jobs=int(par.n_jobs), batch_size=int(par.batch_size), store=store
+        )
+    finally:
+        if store is not None:
+            store.close()
+    results = sweep.results
     lipm_point = nominal.lipm_capture_point
     summary: dict[str, Any] = {
         "experiment": "grid",

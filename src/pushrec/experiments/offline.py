@@ -26,15 +26,8 @@ from pushrec.config import CONF_DIR, OfflineProtocolConfig, to_schema
 from pushrec.learners.base import OffsetSample, build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
-from pushrec.store import TrialStore
+from pushrec.store import TrialStore, open_store
 from pushrec.trial import PushSpec, TrialResult, TrialSpec
-
-
-def open_store(cfg: DictConfig) -> TrialStore | None:
-    """The shared results store, or None with ``cache.enabled=false``."""
-    if not cfg.cache.enabled:
-        return None
-    return TrialStore(Path(str(cfg.cache.dir)) / "trials.sqlite")
 
 
 def test_config(cfg: DictConfig) -> DictConfig:

@@ -21,10 +21,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
-from pushrec.experiments.offline import open_store
 from pushrec.learners.base import build, fingerprint
 from pushrec.parallel import Sweep, map_trials, run_batch
-from pushrec.store import TrialStore, physics_fingerprint, trial_key
+from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
 from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
 
 
