@@ -22,6 +22,7 @@ trial:
   duration: 5.0          # s, time limit of a trial
   fall_com_height: 0.65  # m, a fall (paper §IV-B)
   fall_torso_height: null  # m, torso CoM height that ends a trial as a fall (on-line: 0.85)
+  max_com_speed: 5.0     # m/s: no push here gets the CoM past ~3 m/s; faster is a blow-up (error)
 
 stopped:                 # Stopped State (paper §II): all below threshold for the dwell
   com_speed: 0.05        # m/s

@@ -194,3 +194,16 @@ def test_same_spec_same_time_series_in_two_fresh_processes(compose_cfg: Callable
     assert runs[0] == runs[1]
     assert runs[0][0] in ("stopped", "fell", "stepped", "timeout")
     assert mujoco is not None
+
+
+def test_a_numerical_blow_up_is_an_error_outcome_not_a_crash(compose_cfg: Callable) -> None:
+    # A speed limit no pushed trial can meet stands in for a blow-up: the trial ends as
+    # ``error`` with its message, and the caller (a sweep) carries on.
+    sim = Simulation(compose_cfg("trial.max_com_speed=0.2"))
+    try:
+        r = sim.run(TrialSpec(push=push(350.0, 0.0)))
+        assert r.outcome == "error"
+        assert "numerically unstable" in r.message and "max_com_speed" in r.message
+        assert sim.run(TrialSpec(push=push(0.0, 0.0))).outcome == "stopped"
+    finally:
+        sim.close()

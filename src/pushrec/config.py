@@ -266,6 +266,7 @@ class TrialConfig:
     duration: float = MISSING  # s, time limit
     fall_com_height: float = MISSING  # m
     fall_torso_height: Optional[float] = MISSING  # noqa: UP045 - m, torso CoM; null: off
+    max_com_speed: float = MISSING  # m/s; faster is a numerical blow-up (outcome error)
 
 
 @dataclass

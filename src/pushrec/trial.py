@@ -249,6 +249,14 @@ class Simulation:
             if be.unstable():
                 res.outcome, res.message = "error", f"simulator instability: {be.warnings()}"
                 break
+            speed = float(np.linalg.norm(s.com_vel))
+            if speed > tr.max_com_speed:
+                res.outcome = "error"
+                res.message = (
+                    f"numerically unstable: CoM speed {speed:.2f} m/s exceeds "
+                    f"trial.max_com_speed={tr.max_com_speed} m/s"
+                )
+                break
             if lipm.has_fallen(s, tr.fall_com_height) or (
                 tr.fall_torso_height is not None
                 and s.base_pos[2] + float(s.base_rot[2] @ self._torso_com) < tr.fall_torso_height
