@@ -23,7 +23,6 @@ trial:
   fall_com_height: 0.65  # m, a fall (paper §IV-B)
   fall_torso_height: null  # m, torso CoM height that ends a trial as a fall (on-line: 0.85)
   max_com_speed: 5.0     # m/s: no push here gets the CoM past ~3 m/s; faster is a blow-up (error)
-  fall_foot_tilt: 25.0   # degrees: the support sole rolled over its edge this far = toppled
 
 stopped:                 # Stopped State (paper §II): all below threshold for the dwell
   com_speed: 0.05        # m/s

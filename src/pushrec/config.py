@@ -267,7 +267,6 @@ class TrialConfig:
     fall_com_height: float = MISSING  # m
     fall_torso_height: Optional[float] = MISSING  # noqa: UP045 - m, torso CoM; null: off
     max_com_speed: float = MISSING  # m/s; faster is a numerical blow-up (outcome error)
-    fall_foot_tilt: float = MISSING  # degrees: a support sole tilted more has toppled (fell)
 
 
 @dataclass

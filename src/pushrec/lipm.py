@@ -113,8 +113,3 @@ class StoppedStateMonitor:
 def has_fallen(state: RobotState, min_com_height: float) -> bool:
     """A fall: the CoM below ``min_com_height`` (m), or a body other than a foot on the floor."""
     return bool(state.com[2] < min_com_height or state.other_contact)
-
-
-def foot_tilt(state: RobotState, side: str) -> float:
-    """Angle between a sole's normal and the vertical, degrees (0: flat)."""
-    return float(np.degrees(np.arccos(np.clip(state.feet[side].rot[2, 2], -1.0, 1.0))))

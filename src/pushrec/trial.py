@@ -257,14 +257,9 @@ class Simulation:
                     f"trial.max_com_speed={tr.max_com_speed} m/s"
                 )
                 break
-            if (
-                lipm.has_fallen(s, tr.fall_com_height)
-                or lipm.foot_tilt(s, support) > tr.fall_foot_tilt
-                or (
-                    tr.fall_torso_height is not None
-                    and s.base_pos[2] + float(s.base_rot[2] @ self._torso_com)
-                    < tr.fall_torso_height
-                )
+            if lipm.has_fallen(s, tr.fall_com_height) or (
+                tr.fall_torso_height is not None
+                and s.base_pos[2] + float(s.base_rot[2] @ self._torso_com) < tr.fall_torso_height
             ):
                 res.outcome = "fell"
                 break

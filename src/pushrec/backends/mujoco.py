@@ -15,7 +15,8 @@ import mujoco
 import numpy as np
 
 from pushrec import robot as rb
-from pushrec.backends.base import Dynamics, FootState, Push, RobotState
+from pushrec.backends.base import Dynamics, Push, RobotState
+from pushrec.backends.mjmodel import ModelView
 
 _WARNING_NAMES = [n for n in mujoco.mjtWarning.__members__ if n != "mjNWARNING"]
 
@@ -62,22 +63,12 @@ class MujocoBackend:
         self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._joint_names = rb.joint_names()
-        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in self._joint_names]
-        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
-        self._vadr = np.array([m.jnt_dofadr[j] for j in jids])
-        if list(self._vadr) != list(range(6, 18)):
-            raise RuntimeError(f"unexpected dof layout {self._vadr}; expected joints at 6..17")
-        self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
+        self.view = ModelView(m, self.data)
+        self._qadr = self.view.qadr
+        self._torso = self.view.torso
         self._floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, rb.FLOOR)
-        self._foot_body = {
-            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.foot_body(s)) for s in rb.SIDES
-        }
-        self._sole = {
-            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
-        }
         self._foot_geoms = {
-            s: {g for g in range(m.ngeom) if m.geom_bodyid[g] == self._foot_body[s]}
+            s: {g for g in range(m.ngeom) if m.geom_bodyid[g] == self.view.foot_body[s]}
             for s in rb.SIDES
         }
         self._geom_side = {g: s for s in rb.SIDES for g in self._foot_geoms[s]}
@@ -87,8 +78,6 @@ class MujocoBackend:
         ]
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._torque_limits = m.actuator_ctrlrange[:, 1].copy()
-        self._total_mass = float(m.body_subtreemass[self._torso])
-        self._nv = m.nv
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
         self._push: Push | None = None
         self._push_steps: tuple[int, int] = (0, 0)
@@ -96,11 +85,7 @@ class MujocoBackend:
         self._step_count = 0
         self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
         self._other_contact = False
-        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
-        self._acc = (np.zeros(3), np.zeros(3))
-        self._warn_base = np.zeros(len(_WARNING_NAMES), dtype=int)
         self._renderer: mujoco.Renderer | None = None
-        self._jbuf = np.zeros((3, self._nv))
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
 
     # --- properties -------------------------------------------------------------------------
@@ -132,8 +117,7 @@ class MujocoBackend:
         self._step_count = step_count
         self.data.time = step_count * self.timestep
         self._fresh = False
-        self._prev = None
-        self._acc = (np.zeros(3), np.zeros(3))
+        self.view.reset_rates()
         self._push = None
         self.data.xfrc_applied[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -251,77 +235,12 @@ class MujocoBackend:
     def state(self) -> RobotState:
         """The robot's state at the current time (runs ``mj_step1`` if needed)."""
         self._ensure_fresh()
-        m, d = self.model, self.data
-        mujoco.mj_subtreeVel(m, d)
-        t = self.time
-        b = self._torso
-        com = d.subtree_com[b].copy()
-        com_vel = d.subtree_linvel[b].copy()
-        angmom = d.subtree_angmom[b].copy()
-        prev = self._prev
-        if prev is not None and t > prev[0]:
-            inv = 1.0 / (t - prev[0])
-            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
-        self._prev = (t, com_vel, angmom)
-        base_rot = d.xmat[b].reshape(3, 3).copy()
-        qpos, qvel = d.qpos, d.qvel
-        site_xpos, site_xmat = d.site_xpos, d.site_xmat
-        feet = {}
-        for s, sid in self._sole.items():
-            vel6 = np.empty(6)
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
-            fn, cop = self._contact[s]
-            pos = site_xpos[sid].copy()
-            feet[s] = FootState(
-                pos=pos,
-                rot=site_xmat[sid].reshape(3, 3).copy(),
-                lin_vel=vel6[3:6],
-                ang_vel=vel6[0:3],
-                normal_force=fn,
-                cop=cop if fn > 0 else pos,
-            )
-        return RobotState(
-            time=t,
-            com=com,
-            com_vel=com_vel,
-            com_acc=self._acc[0],
-            angmom=angmom,
-            angmom_rate=self._acc[1],
-            base_pos=qpos[0:3].copy(),
-            base_rot=base_rot,
-            base_lin_vel=qvel[0:3].copy(),
-            base_ang_vel=base_rot @ qvel[3:6],
-            q=qpos[self._qadr],
-            qd=qvel[self._vadr],
-            feet=feet,
-            other_contact=self._other_contact,
-        )
+        return self.view.state(self.time, self._contact, self._other_contact)
 
     def dynamics(self) -> Dynamics:
         """Mass matrix, bias forces and sole Jacobians at the current state."""
         self._ensure_fresh()
-        m, d = self.model, self.data
-        nv = self._nv
-        mass = np.zeros((nv, nv))
-        mujoco.mj_fullM(m, d, mass)
-        jac: dict[str, np.ndarray] = {}
-        jdv: dict[str, np.ndarray] = {}
-        for s in rb.SIDES:
-            point = d.site_xpos[self._sole[s]]
-            body = self._foot_body[s]
-            j = np.zeros((6, nv))
-            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, body)
-            jd = np.zeros((6, nv))
-            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, body)
-            jac[s] = j
-            jdv[s] = jd @ d.qvel
-        return Dynamics(
-            mass_matrix=mass,
-            bias=d.qfrc_bias - d.qfrc_passive,
-            foot_jac=jac,
-            foot_jacdot_v=jdv,
-            total_mass=self._total_mass,
-        )
+        return self.view.dynamics()
 
     def applied_torques(self) -> np.ndarray:
         """Actuator forces of the last physics step, N·m."""

@@ -26,7 +26,8 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from pushrec import robot as rb
-from pushrec.backends.base import Dynamics, FootState, Push, RobotState
+from pushrec.backends.base import Dynamics, Push, RobotState
+from pushrec.backends.mjmodel import Contacts, ModelView
 
 
 def _quat_wxyz(xyzw: Any) -> np.ndarray:
@@ -117,24 +118,12 @@ class PybulletBackend:
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.model.dof_armature[:] = 0.0  # URDF has no rotor inertia: the model matches the plant
         self.data = mujoco.MjData(self.model)
-        m = self.model
-        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
-        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
-        self._mj_torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
-        self._mj_foot = {
-            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.foot_body(s)) for s in rb.SIDES
-        }
-        self._mj_sole = {
-            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
-        }
-        self._total_mass = float(m.body_subtreemass[self._mj_torso])
+        self.view = ModelView(self.model, self.data)
         self._steps = 0
         self._push: Push | None = None
         self._push_steps = (0, 0)
         self._applied = np.zeros(12)
         self._last_external = np.zeros(3)
-        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
-        self._acc = (np.zeros(3), np.zeros(3))
         self._synced_at = -1
 
     def _link_names_of(self, joints: list[str]) -> list[str]:
@@ -174,8 +163,7 @@ class PybulletBackend:
         self._steps = steps
         self._period_contacts, self._period_other = self._contacts()
         self._push = None
-        self._prev = None
-        self._acc = (np.zeros(3), np.zeros(3))
+        self.view.reset_rates()
         self._synced_at = -1
 
     def snapshot(self) -> np.ndarray:
@@ -246,15 +234,14 @@ class PybulletBackend:
         js = c.getJointStates(body, self._joints)
         d.qpos[0:3] = origin
         d.qpos[3:7] = _quat_wxyz(orn)
-        d.qpos[self._qadr] = [s[0] for s in js]
+        d.qpos[self.view.qadr] = [s[0] for s in js]
         d.qvel[0:3] = v_origin
         d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
         d.qvel[6:] = [s[1] for s in js]
         mujoco.mj_forward(self.model, d)
-        mujoco.mj_subtreeVel(self.model, d)
         self._synced_at = self._steps
 
-    def _contacts(self) -> tuple[dict[str, tuple[float, np.ndarray]], bool]:
+    def _contacts(self) -> tuple[Contacts, bool]:
         totals = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
         other = False
         foot_of = {v: k for k, v in self._foot_link.items()}
@@ -272,74 +259,12 @@ class PybulletBackend:
     def state(self) -> RobotState:
         """The robot's state now (PyBullet's, in the URDF frames)."""
         self._sync()
-        m, d = self.model, self.data
-        t = self.time
-        b = self._mj_torso
-        com = d.subtree_com[b].copy()
-        com_vel = d.subtree_linvel[b].copy()
-        angmom = d.subtree_angmom[b].copy()
-        prev = self._prev
-        if prev is not None and t > prev[0]:
-            inv = 1.0 / (t - prev[0])
-            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
-        self._prev = (t, com_vel, angmom)
-        contacts, other = self._period_contacts, self._period_other
-        feet = {}
-        vel6 = np.zeros(6)
-        for s in rb.SIDES:
-            sid = self._mj_sole[s]
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
-            fn, cop = contacts[s]
-            pos = d.site_xpos[sid].copy()
-            feet[s] = FootState(
-                pos=pos,
-                rot=d.site_xmat[sid].reshape(3, 3).copy(),
-                lin_vel=vel6[3:6].copy(),
-                ang_vel=vel6[0:3].copy(),
-                normal_force=fn,
-                cop=cop if fn > 0 else pos,
-            )
-        base_rot = d.xmat[b].reshape(3, 3).copy()
-        return RobotState(
-            time=t,
-            com=com,
-            com_vel=com_vel,
-            com_acc=self._acc[0],
-            angmom=angmom,
-            angmom_rate=self._acc[1],
-            base_pos=d.qpos[0:3].copy(),
-            base_rot=base_rot,
-            base_lin_vel=d.qvel[0:3].copy(),
-            base_ang_vel=base_rot @ d.qvel[3:6],
-            q=d.qpos[self._qadr].copy(),
-            qd=d.qvel[6:].copy(),
-            feet=feet,
-            other_contact=other,
-        )
+        return self.view.state(self.time, self._period_contacts, self._period_other)
 
     def dynamics(self) -> Dynamics:
         """Equations of motion at PyBullet's current state (the MuJoCo-compiled model)."""
         self._sync()
-        m, d = self.model, self.data
-        nv = m.nv
-        mass = np.zeros((nv, nv))
-        mujoco.mj_fullM(m, d, mass)
-        jac: dict[str, np.ndarray] = {}
-        jdv: dict[str, np.ndarray] = {}
-        for s in rb.SIDES:
-            point = d.site_xpos[self._mj_sole[s]]
-            j = np.zeros((6, nv))
-            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, self._mj_foot[s])
-            jd = np.zeros((6, nv))
-            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, self._mj_foot[s])
-            jac[s], jdv[s] = j, jd @ d.qvel
-        return Dynamics(
-            mass_matrix=mass,
-            bias=d.qfrc_bias - d.qfrc_passive,
-            foot_jac=jac,
-            foot_jacdot_v=jdv,
-            total_mass=self._total_mass,
-        )
+        return self.view.dynamics()
 
     def applied_torques(self) -> np.ndarray:
         """The joint torques sent in the last physics step, N·m."""

@@ -1,0 +1,120 @@
+"""Named access to a compiled MuJoCo model of the robot: its state and equations of motion.
+
+The MuJoCo backend reads its simulation through this view; the PyBullet backend uses the same
+view on a never-stepped copy of the model as its rigid-body dynamics library, after copying
+PyBullet's state into it. Either way the conventions of :mod:`pushrec.backends.base` hold.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from pushrec import robot as rb
+from pushrec.backends.base import Dynamics, FootState, RobotState
+
+Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
+
+
+class ModelView:
+    """Robot quantities of one ``MjModel``/``MjData`` pair, by name.
+
+    Args:
+        model: the compiled robot (from :func:`pushrec.robot.to_mjcf`).
+        data: its data, with kinematics and velocities up to date when read.
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.model, self.data = model, data
+        m = model
+        names = rb.joint_names()
+        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+        self.qadr = np.array([m.jnt_qposadr[j] for j in jids])
+        self.vadr = np.array([m.jnt_dofadr[j] for j in jids])
+        if list(self.vadr) != list(range(6, 18)):
+            raise RuntimeError(f"unexpected dof layout {self.vadr}; expected joints at 6..17")
+        self.torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.TORSO)
+        self.foot_body = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, rb.foot_body(s)) for s in rb.SIDES
+        }
+        self.sole = {
+            s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
+        }
+        self.total_mass = float(m.body_subtreemass[self.torso])
+        self.reset_rates()
+
+    def reset_rates(self) -> None:
+        """Forget the previous sample (CoM acceleration and momentum rate restart at zero)."""
+        self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._acc = (np.zeros(3), np.zeros(3))
+
+    def state(self, t: float, contacts: Contacts, other_contact: bool) -> RobotState:
+        """The robot's state at time ``t`` (rates by finite difference over the last sample)."""
+        m, d = self.model, self.data
+        mujoco.mj_subtreeVel(m, d)
+        b = self.torso
+        com = d.subtree_com[b].copy()
+        com_vel = d.subtree_linvel[b].copy()
+        angmom = d.subtree_angmom[b].copy()
+        prev = self._prev
+        if prev is not None and t > prev[0]:
+            inv = 1.0 / (t - prev[0])
+            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
+        self._prev = (t, com_vel, angmom)
+        base_rot = d.xmat[b].reshape(3, 3).copy()
+        qpos, qvel = d.qpos, d.qvel
+        site_xpos, site_xmat = d.site_xpos, d.site_xmat
+        feet = {}
+        for s, sid in self.sole.items():
+            vel6 = np.empty(6)
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
+            fn, cop = contacts[s]
+            pos = site_xpos[sid].copy()
+            feet[s] = FootState(
+                pos=pos,
+                rot=site_xmat[sid].reshape(3, 3).copy(),
+                lin_vel=vel6[3:6],
+                ang_vel=vel6[0:3],
+                normal_force=fn,
+                cop=cop if fn > 0 else pos,
+            )
+        return RobotState(
+            time=t,
+            com=com,
+            com_vel=com_vel,
+            com_acc=self._acc[0],
+            angmom=angmom,
+            angmom_rate=self._acc[1],
+            base_pos=qpos[0:3].copy(),
+            base_rot=base_rot,
+            base_lin_vel=qvel[0:3].copy(),
+            base_ang_vel=base_rot @ qvel[3:6],
+            q=qpos[self.qadr],
+            qd=qvel[self.vadr],
+            feet=feet,
+            other_contact=other_contact,
+        )
+
+    def dynamics(self) -> Dynamics:
+        """Mass matrix, bias forces (minus passive forces) and sole Jacobians."""
+        m, d = self.model, self.data
+        nv = m.nv
+        mass = np.zeros((nv, nv))
+        mujoco.mj_fullM(m, d, mass)
+        jac: dict[str, np.ndarray] = {}
+        jdv: dict[str, np.ndarray] = {}
+        for s in rb.SIDES:
+            point = d.site_xpos[self.sole[s]]
+            body = self.foot_body[s]
+            j = np.zeros((6, nv))
+            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, body)
+            jd = np.zeros((6, nv))
+            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, body)
+            jac[s], jdv[s] = j, jd @ d.qvel
+        return Dynamics(
+            mass_matrix=mass,
+            bias=d.qfrc_bias - d.qfrc_passive,
+            foot_jac=jac,
+            foot_jacdot_v=jdv,
+            total_mass=self.total_mass,
+        )
