@@ -6,7 +6,6 @@ centroid, and its distance from the LIPM capture point.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +18,7 @@ from pushrec.parallel import map_trials
 from pushrec.plots import capture_grid_figure
 from pushrec.protocols import offset_grid
 from pushrec.store import open_store
+from pushrec.summary import write_summary
 from pushrec.trial import TrialResult, TrialSpec
 
 
@@ -64,7 +64,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         **region_summary(lipm_point, results),
     }
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(out_dir, summary)
     pd.DataFrame(
         {
             "dx": offsets[:, 0],

@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +26,7 @@ from pushrec.learners.base import OffsetSample, build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
 from pushrec.store import TrialStore, open_store
+from pushrec.summary import write_summary
 from pushrec.trial import PushSpec, TrialResult, TrialSpec
 
 
@@ -141,7 +141,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     finally:
         if store is not None:
             store.close()
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(out_dir, summary)
     n, p = summary["test.trials"], summary["test.mcnemar_p"]
     lipm = f"{summary['test.lipm.stopped']}/{n} (E² {summary['test.lipm.mse_stopping_error']:.4f})"
     mse = summary["test.learned.mse_stopping_error"]

@@ -9,7 +9,6 @@ different memory is never served a cached trial and an interrupted stream resume
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import build, fingerprint
 from pushrec.parallel import Sweep, map_trials, run_batch
 from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
+from pushrec.summary import write_summary
 from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
 
 
@@ -152,7 +152,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         cfg, pre, learn_results, l_sim, l_reused, post, learner, time.time() - t_start
     )
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_summary(out_dir, summary)
     print(
         f"learner={summary['learner']} success: pre {summary['pre.success_rate']:.3f}, "
         f"post {summary['post.success_rate']:.3f}; learning failures {summary['learning.falls']}"

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +9,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from pushrec.filmstrip import FilmstripRecorder
+from pushrec.summary import write_summary
 from pushrec.trial import PushSpec, Simulation, TrialSpec
 
 
@@ -47,7 +47,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             **result.summary(),
         }
         out_dir.mkdir(parents=True, exist_ok=True)
-        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        write_summary(out_dir, summary)
         if result.timeseries is not None:
             import pandas as pd
 
