@@ -16,6 +16,15 @@ from matplotlib.patches import Rectangle
 from pushrec.trial import TrialResult
 
 
+def _save(fig: Any, path: Path, *, dpi: int = 120, bbox_inches: str | None = None) -> Path:
+    """Write ``fig`` to ``path`` as PNG and free it (laid out tightly unless ``bbox_inches``)."""
+    if bbox_inches is None:
+        fig.tight_layout()
+    fig.savefig(path, dpi=dpi, bbox_inches=bbox_inches)
+    plt.close(fig)
+    return path
+
+
 def capture_grid_figure(
     results: Sequence[TrialResult],
     *,
@@ -76,10 +85,7 @@ def capture_grid_figure(
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def offset_fit_figure(
@@ -134,10 +140,7 @@ def offset_fit_figure(
     axes[0].set_ylim(-180, 180)
     axes[1].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def stopping_error_figure(
@@ -182,9 +185,7 @@ def stopping_error_figure(
     assert im is not None
     fig.colorbar(im, ax=axes[0].tolist(), label="stopping error E (J/kg)")
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, bbox_inches="tight")
 
 
 def running_average(x: np.ndarray, window: int) -> np.ndarray:
@@ -243,10 +244,7 @@ def learning_curve_figure(
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def memory_figure(
@@ -302,6 +300,4 @@ def memory_figure(
     fig.suptitle(
         "RBF memory: LIPM capture point (x, y) relative to the support foot, ±0.6 m", fontsize=9
     )
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi=110, bbox_inches="tight")
