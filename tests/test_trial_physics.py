@@ -26,23 +26,12 @@ def push(force: float, angle: float) -> PushSpec:
     return PushSpec(force=force, angle_deg=angle, duration=0.05)
 
 
-# Numerical blow-ups tolerated in one grid search. On PyBullet a crossing step whose legs collide
-# while the robot topples sideways can drive the controller unstable; the trial then ends as
-# ``error`` (trial.max_com_speed) instead of crashing the sweep (a known limitation, see the
-# issue notes). MuJoCo has none.
-TOLERATED_ERRORS = {"MujocoBackend": 0, "PybulletBackend": 1}
-
-
 def first(
     sim: Simulation, p: PushSpec, offsets: np.ndarray, outcomes: set[str]
 ) -> TrialResult | None:
-    errors = []
     for off in offsets:
         r = sim.run(TrialSpec(push=p, offset=(float(off[0]), float(off[1]))))
-        if r.outcome == "error":
-            errors.append(r.message)
-            assert len(errors) <= TOLERATED_ERRORS[type(sim.backend).__name__], errors
-            assert "numerically unstable" in r.message, r.message
+        assert r.outcome != "error", (off, r.message)
         if r.outcome in outcomes:
             return r
     return None

@@ -58,3 +58,9 @@ stopping:
   joint_limit_margin: 0.1  # rad the lifted pose keeps from the joint limits
   joint_kp: 400.0        # 1/s²
   joint_kd: 40.0         # 1/s
+  brace_after: 0.03      # s: the new support foot off the floor this long (a bounce lasts one
+                         # or two ticks) means the stance is lost; the controller then holds
+                         # the posture it had (joint PD, no floor assumed) instead of
+                         # commanding a floor wrench that is not there
+  brace_kp: 100.0        # 1/s²
+  brace_kd: 20.0         # 1/s

@@ -152,6 +152,9 @@ class StoppingConfig:
     joint_limit_margin: float = MISSING  # rad kept from the joint limits by the lifted pose
     joint_kp: float = MISSING  # 1/s², trailing-leg joint PD
     joint_kd: float = MISSING  # 1/s
+    brace_after: float = MISSING  # s the new support foot may be off the floor before bracing
+    brace_kp: float = MISSING  # 1/s², joint PD of the braced posture
+    brace_kd: float = MISSING  # 1/s
 
 
 @dataclass

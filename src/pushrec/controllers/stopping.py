@@ -7,6 +7,12 @@ touchdown, and tracked as a joint-space task: the trailing leg is often near str
 touchdown, where a Cartesian task is ill-posed). The pose is relative to the torso, so the
 lifted foot is carried along with it, and crossed legs stay crossed. It never steps again:
 whether that suffices is what a trial measures.
+
+If the new support foot leaves the floor for ``brace_after`` seconds (it bounced off, or the
+robot tips over its edge), the stance is lost: the controller braces, holding the joint
+posture it had when the foot left with a joint PD through the contact-free equations of
+motion, rather than asking the floor for a wrench it cannot give (which drives the legs
+bang-bang at their torque limits while the robot falls).
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ from pushrec.config import ControllerConfig
 from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics, rot_z
 from pushrec.controllers.swing import Quintic
-from pushrec.controllers.wholebody import reachable_com_height, single_support
+from pushrec.controllers.wholebody import flight_torques, reachable_com_height, single_support
 
 
 class StoppingControlSystem:
@@ -60,6 +66,9 @@ class StoppingControlSystem:
         )
         self.liftoff_time: float | None = None
         self.cop = np.zeros(2)
+        self._off_since: float | None = None  # when the support foot last left the floor
+        self._off_q = state.q.copy()  # the joint posture it had then
+        self.brace_time: float | None = None  # when the stance was given up, if it was
 
     def _lifted_pose(self, state: RobotState, lift: float) -> np.ndarray:
         """Trailing-leg joint angles with its sole ``lift`` m higher, level, same torso pose."""
@@ -74,6 +83,21 @@ class StoppingControlSystem:
             q[self._idx[3]] += 2.0 * np.arcsin(min(1.0, lift / self.kin.leg_length))
         return q[self._idx]
 
+    def _stance_lost(self, state: RobotState) -> bool:
+        """Whether the support foot has been off the floor for ``brace_after`` s (latched)."""
+        if self.brace_time is None:
+            if state.feet[self.support].in_contact:
+                self._off_since = None
+            elif self._off_since is None:
+                self._off_since = state.time
+                self._off_q = state.q.copy()
+            if (
+                self._off_since is not None
+                and state.time - self._off_since >= self.cfg.stopping.brace_after - 1e-9
+            ):
+                self.brace_time = state.time
+        return self.brace_time is not None
+
     def _trailing_qdd(self, state: RobotState) -> np.ndarray:
         sp = self.cfg.stopping
         qd, vd, ad = self._path(state.time)
@@ -85,6 +109,9 @@ class StoppingControlSystem:
         cfg, sp = self.cfg, self.cfg.stopping
         support = state.feet[self.support]
         trailing = state.feet[self.trailing]
+        if self._stance_lost(state):
+            qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
+            return flight_torques(dyn, qdd)
         if (
             self.liftoff_time is None
             and not trailing.in_contact

@@ -89,6 +89,17 @@ def support_torques(
     return m[N_BASE:] @ vdot + dyn.bias[N_BASE:] - jc[:, N_BASE:].T @ wrench
 
 
+def flight_torques(dyn: Dynamics, qdd: np.ndarray) -> np.ndarray:
+    """Joint torques (12,) that give joint accelerations ``qdd`` with no floor contact.
+
+    Without contact the base rows are ``M_bb v̇_b + M_ba q̈ + h_b = 0`` (the body is ballistic),
+    so ``v̇_b`` follows from ``q̈`` and ``τ = M_ab v̇_b + M_aa q̈ + h_a``.
+    """
+    m, h = dyn.mass_matrix, dyn.bias
+    base_acc = np.linalg.solve(m[0:N_BASE, 0:N_BASE], -h[0:N_BASE] - m[0:N_BASE, N_BASE:] @ qdd)
+    return m[N_BASE:, 0:N_BASE] @ base_acc + m[N_BASE:, N_BASE:] @ qdd + h[N_BASE:]
+
+
 def reachable_com_height(
     state: RobotState,
     *,
