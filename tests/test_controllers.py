@@ -1,12 +1,17 @@
-"""Controller helpers: minimum-jerk paths, the swing keep-out, CoP clamping, leg IK."""
+"""Controller helpers: minimum-jerk paths, the swing keep-out, CoP clamping, leg IK, bracing."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from pushrec.backends.base import N_BASE, RobotState
 from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_axis, rotvec
+from pushrec.controllers.stopping import StoppingControlSystem
 from pushrec.controllers.swing import Quintic, SwingTrajectory
+from pushrec.controllers.wholebody import flight_torques
 from pushrec.trial import Simulation
 
 
@@ -100,3 +105,39 @@ def test_own_kinematics_match_the_simulator(sim: Simulation) -> None:
     np.testing.assert_allclose(s.base_rot @ kin.com(s.q) + s.base_pos, s.com, atol=1e-9)
     q = kin.leg_ik("right", np.array([0.05, -0.1, -0.85]), np.eye(3), s.q)
     np.testing.assert_allclose(kin.sole(q, "right")[0], [0.05, -0.1, -0.85], atol=1e-6)
+
+
+def test_flight_torques_give_the_joint_accelerations(sim: Simulation) -> None:
+    sim.initial_state()
+    dyn = sim.backend.dynamics()
+    qdd = np.random.default_rng(0).normal(size=12)
+    tau = flight_torques(dyn, qdd)
+    # With no contact: M v̇ + h = Sᵀτ.
+    vdot = np.linalg.solve(dyn.mass_matrix, np.r_[np.zeros(N_BASE), tau] - dyn.bias)
+    np.testing.assert_allclose(vdot[N_BASE:], qdd, atol=1e-8)
+
+
+def _airborne(s: RobotState, side: str, t: float) -> RobotState:
+    foot = replace(s.feet[side], normal_force=0.0)
+    return replace(s, time=t, feet={**s.feet, side: foot})
+
+
+def test_stopping_braces_only_when_the_support_foot_stays_off_the_floor(sim: Simulation) -> None:
+    s = sim.initial_state()  # on the right foot
+    dyn = sim.backend.dynamics()
+    ctrl = StoppingControlSystem(sim.ctrl, sim.kin, support="right", state=s)
+    dt, after = 1.0 / sim.ctrl.control_hz, sim.ctrl.stopping.brace_after
+    t = s.time
+    # A bounce shorter than brace_after, then contact again: the stance goes on.
+    n_bounce = round(after / dt)
+    for k in range(n_bounce):
+        ctrl(_airborne(s, "right", t + k * dt), dyn)
+    ctrl(replace(s, time=t + n_bounce * dt), dyn)
+    assert ctrl.brace_time is None
+    # Off the floor for brace_after: the controller braces, holding the posture it had.
+    t1 = t + (n_bounce + 1) * dt
+    for k in range(n_bounce + 1):
+        tau = ctrl(_airborne(s, "right", t1 + k * dt), dyn)
+    assert ctrl.brace_time == pytest.approx(t1 + after)
+    sp = sim.ctrl.stopping
+    np.testing.assert_allclose(tau, flight_torques(dyn, -sp.brace_kd * s.qd), atol=1e-9)
