@@ -93,6 +93,19 @@ def test_stepped_counts_as_a_failure_and_no_stance_gives_no_update() -> None:
     assert correction(result("fell", error=float("nan")), 0.6) is None
 
 
+def test_max_correction_caps_the_update_and_keeps_its_direction() -> None:
+    hard = result("fell", error=3.0, final=(2.0, -1.0))
+    free = correction(hard, 0.6)
+    capped = correction(hard, 0.6, max_correction=0.1)
+    assert free is not None and capped is not None
+    np.testing.assert_allclose(free, 0.6 * 3.0 * np.array([2.0, -1.0]))
+    assert np.linalg.norm(capped) == pytest.approx(0.1)
+    np.testing.assert_allclose(capped / 0.1, free / np.linalg.norm(free))
+    # Below the cap the paper's rule is untouched.
+    small = result("fell", error=0.05, final=(0.5, 0.0))
+    np.testing.assert_allclose(correction(small, 0.6, max_correction=0.1), [0.015, 0.0])
+
+
 def test_inputs_outside_the_grid_give_a_bounded_finite_offset() -> None:
     m = memory()
     for _ in range(50):

@@ -8,6 +8,7 @@ regressor:
   weights: distance       # uniform | distance
 online_features: [lipm_x, lipm_y, com_distance]   # on-line: the RBF memory's input + CoM distance
 learning_gain: 0.6   # K of Eq. 4 (on-line)
+max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 refit_every: 1       # refit after every new pair (on-line)
 max_pairs: 2000      # the last pairs kept for a refit (on-line)
 load: null

@@ -9,4 +9,5 @@ count: 66           # Gaussians per axis (66 × 66 = 4356)
 spacing: 0.03       # m
 radius: 0.03        # m, r of Eq. 2
 learning_gain: 0.6  # K of Eq. 4
+max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 load: null

@@ -6,6 +6,10 @@ of the offset is ``ΔV = K · δ`` with ``δ = E_stopping · ẋ_final`` (Eq. 3�
 stopping error times the final horizontal CoM velocity, the direction in which the robot fell
 away from its support foot. A failure without a stopping stance (a fall before touchdown) has no
 stopping error and gives no update.
+
+``max_correction`` (m, optional) caps ``|ΔV|``. The paper's rule has no cap, but ``δ`` is a
+stopping error (J/kg) times a speed (m/s), so a hard fall can ask for metres of offset in one
+update (far beyond any step the robot can take), and the memory then diverges there.
 """
 
 from __future__ import annotations
@@ -17,12 +21,18 @@ from pushrec.trial import TrialResult
 FAILURES = ("fell", "stepped", "timeout")
 
 
-def correction(result: TrialResult, gain: float) -> np.ndarray | None:
-    """ΔV (2,), m, for one trial, or None when the rule gives no update."""
+def correction(
+    result: TrialResult, gain: float, max_correction: float | None = None
+) -> np.ndarray | None:
+    """ΔV (2,), m, for one trial (at most ``max_correction`` long), or None for no update."""
     if result.outcome not in FAILURES or result.decision is None:
         return None
     e = float(result.stopping_error)
     v = np.asarray(result.final_com_vel[:2], dtype=float)
     if not (np.isfinite(e) and np.all(np.isfinite(v))):
         return None
-    return gain * e * v
+    dv = gain * e * v
+    size = float(np.hypot(dv[0], dv[1]))
+    if max_correction is not None and size > max_correction:
+        dv *= max_correction / size
+    return dv

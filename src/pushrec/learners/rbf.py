@@ -33,6 +33,7 @@ class RbfMemory(PickleState):
         spacing: m between neighbouring centres.
         radius: r of Eq. 2, m.
         learning_gain: K of Eq. 4.
+        max_correction: cap on |ΔV| per update, m (None: the paper's unbounded rule).
     """
 
     def __init__(
@@ -44,11 +45,13 @@ class RbfMemory(PickleState):
         spacing: float,
         radius: float,
         learning_gain: float,
+        max_correction: float | None = None,
     ) -> None:
         if networks < 1 or count < 1 or bin_width <= 0 or spacing <= 0 or radius <= 0:
             raise ValueError("RBF memory needs networks, count >= 1 and positive widths")
         self.networks, self.bin_width = networks, bin_width
         self.radius, self.gain = radius, learning_gain
+        self.max_correction = max_correction
         axis = (np.arange(count) - (count - 1) / 2.0) * spacing
         gx, gy = np.meshgrid(axis, axis, indexing="xy")
         self.centres = np.column_stack([gx.ravel(), gy.ravel()])  # (count², 2)
@@ -85,7 +88,7 @@ class RbfMemory(PickleState):
 
     def update(self, result: TrialResult) -> np.ndarray | None:
         """Learn from one trial (no change after a success); returns the ΔV applied."""
-        dv = correction(result, self.gain)
+        dv = correction(result, self.gain, self.max_correction)
         if dv is None or result.decision is None:
             return None
         self.apply(result.decision.lipm_point_rel, result.decision.com_distance, dv)

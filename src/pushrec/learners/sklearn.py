@@ -45,11 +45,12 @@ class SklearnOffset(PickleState):
         learning_gain: float,
         refit_every: int,
         max_pairs: int,
+        max_correction: float | None = None,
     ) -> None:
         self.features = feats.check(features)
         self.online_features = feats.check(online_features)
         self.template = regressor
-        self.gain = learning_gain
+        self.gain, self.max_correction = learning_gain, max_correction
         self.refit_every, self.max_pairs = refit_every, max_pairs
         self.model: Any = None
         self.n_samples = 0
@@ -72,7 +73,7 @@ class SklearnOffset(PickleState):
         d = result.decision
         if d is None or not np.all(np.isfinite(result.offset)):
             return None
-        dv = correction(result, self.gain)
+        dv = correction(result, self.gain, self.max_correction)
         if dv is None and result.outcome != "stopped":
             return None
         target = result.offset + (dv if dv is not None else 0.0)
