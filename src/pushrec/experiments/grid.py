@@ -63,7 +63,6 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         "lipm_outcome": nominal.outcome,
         **region_summary(lipm_point, results),
     }
-    out_dir.mkdir(parents=True, exist_ok=True)
     write_summary(out_dir, summary)
     pd.DataFrame(
         {

@@ -46,7 +46,6 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             "learner": str(cfg.learner.name),
             **result.summary(),
         }
-        out_dir.mkdir(parents=True, exist_ok=True)
         write_summary(out_dir, summary)
         if result.timeseries is not None:
             import pandas as pd
