@@ -3,6 +3,7 @@ defaults:
   - base_config
   - _self_               # first, so that experiment files override the values below
   - backend: mujoco
+  - test_backend: null   # the off-line test on another simulator: test_backend=pybullet
   - robot: table1
   - controller: default
   - learner: none
@@ -48,7 +49,6 @@ evaluate:
   oracle: false          # also sweep an offset grid per test push: what is possible at all
   oracle_grid: {n: null, span: null}  # null: the training grid's points per axis and span
   figure_push: [350.0, 0.0]     # [force N, direction deg] of the training push drawn in Fig. 2
-  test_backend: null     # e.g. pybullet: learn on the configured backend, test on this one
 
 filmstrip:
   frame_interval: 0.04   # s between frames (paper Fig. 1)

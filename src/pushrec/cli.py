@@ -15,7 +15,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import get_method
 from omegaconf import DictConfig, OmegaConf
 
-from pushrec.config import CONF_DIR, register
+from pushrec.config import CONF_DIR, register, validate
 from pushrec.tracking import tracked
 
 log = logging.getLogger("pushrec")
@@ -81,6 +81,11 @@ def _app(cfg: DictConfig) -> None:
     """Run ``cfg.experiment`` in the Hydra run directory; print that directory last."""
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     target = str(cfg.experiment._target_)
+    try:
+        validate(cfg)  # bad pushes, protocols and job counts fail here, before any trial
+    except ValueError as exc:
+        print(f"pushrec: {exc}", file=sys.stderr)
+        sys.exit(2)
     log.info("experiment %s: %s", cfg.experiment.name, target)
     with tracked(cfg, out_dir) as record:
         record["summary"] = get_method(target)(cfg, out_dir)

@@ -7,6 +7,8 @@ types, so a misspelt key fails at start with its name. Fields have no defaults o
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, TypeVar
@@ -371,7 +373,6 @@ class EvaluateConfig:
     oracle: bool = MISSING
     oracle_grid: OracleGridConfig = field(default_factory=lambda: OracleGridConfig())
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
-    test_backend: Optional[str] = MISSING  # noqa: UP045 - test on another simulator (null: same)
 
 
 @dataclass
@@ -379,6 +380,7 @@ class Config:
     """The whole composed config."""
 
     backend: Any = MISSING
+    test_backend: Any = None  # the off-line test's simulator (conf/test_backend/); null: backend
     robot: RobotConfig = MISSING
     controller: ControllerConfig = MISSING
     learner: Any = MISSING
@@ -418,3 +420,81 @@ def to_schema(node: Any, schema: type[T]) -> T:
     obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
     assert isinstance(obj, schema)
     return obj
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+
+# (key, test, what is allowed): checked on the composed config before any trial runs. Keys
+# that a config does not have (a protocol key under a single push, say) are skipped.
+_RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
+    ("push.force", lambda x: _is_number(x) and x >= 0, "a finite number of newtons >= 0"),
+    ("push.angle_deg", _is_number, "a finite number of degrees"),
+    ("push.duration", lambda x: _is_number(x) and x > 0, "a finite number of seconds > 0"),
+    ("push.point", lambda x: len(x) == 3 and all(map(_is_number, x)), "three finite numbers (m)"),
+    *(
+        rule
+        for grid in ("train", "test")
+        for rule in (
+            (
+                f"push.{grid}.forces.min",
+                lambda x: _is_number(x) and x >= 0,
+                "a finite number of newtons >= 0",
+            ),
+            (
+                f"push.{grid}.forces.max",
+                lambda x: _is_number(x) and x >= 0,
+                "a finite number of newtons >= 0",
+            ),
+            (f"push.{grid}.forces.count", lambda x: x >= 1, "a whole number >= 1"),
+            (f"push.{grid}.directions", lambda x: x >= 1, "a whole number >= 1"),
+            (f"push.{grid}.first_direction", _is_number, "a finite number of degrees"),
+        )
+    ),
+    ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
+    ("push.offsets.span", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
+    ("push.forces.min", lambda x: _is_number(x) and x >= 0, "a finite number of newtons >= 0"),
+    ("push.forces.max", lambda x: _is_number(x) and x >= 0, "a finite number of newtons >= 0"),
+    ("push.directions.min", _is_number, "a finite number of degrees"),
+    ("push.directions.max", _is_number, "a finite number of degrees"),
+    ("grid.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
+    ("grid.span", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
+    ("evaluate.oracle_grid.n", lambda x: x is None or x >= 1, "null or a whole number >= 1"),
+    ("online.phases.pre", lambda x: x >= 0, "a whole number of trials >= 0"),
+    ("online.phases.learn", lambda x: x >= 0, "a whole number of trials >= 0"),
+    ("online.phases.post", lambda x: x >= 0, "a whole number of trials >= 0"),
+    ("parallel.n_jobs", lambda x: x != 0, "a number of processes >= 1, or -1 for all cores"),
+    ("parallel.batch_size", lambda x: x >= 1, "a whole number of trials per task >= 1"),
+)
+
+
+def validate(cfg: Any) -> None:
+    """Check the values a run's trials are built from, before any trial runs.
+
+    Raises:
+        ValueError: naming the key, the value and what is allowed.
+    """
+    from omegaconf import OmegaConf
+
+    problems = []
+    for key, ok, allowed in _RULES:
+        value = OmegaConf.select(cfg, key, default=_ABSENT)
+        if value is _ABSENT:
+            continue
+        try:
+            good = bool(ok(value))
+        except TypeError:
+            good = False
+        if not good:
+            problems.append(f"{key}={value!r}: expected {allowed}")
+    for block in ("push.train.forces", "push.test.forces", "push.forces", "push.directions"):
+        lo = OmegaConf.select(cfg, f"{block}.min", default=None)
+        hi = OmegaConf.select(cfg, f"{block}.max", default=None)
+        if _is_number(lo) and _is_number(hi) and lo > hi:
+            problems.append(f"{block}: min={lo!r} > max={hi!r}: expected min <= max")
+    if problems:
+        raise ValueError("bad config value(s):\n  " + "\n  ".join(problems))
+
+
+_ABSENT = object()

@@ -4,7 +4,8 @@ A :class:`Simulation` holds one backend with the robot settled in its initial St
 (balancing on the right foot, the left foot raised); every trial restores that saved state, so
 trials are independent and deterministic. :func:`run_trial` is a pure function of a
 :class:`TrialSpec` and the config: it returns a :class:`TrialResult` and never raises for a
-numerical failure (the outcome is then ``error`` with the message).
+numerical failure of the simulation (the outcome is then ``error`` with the message); any
+other exception is a bug and propagates.
 """
 
 from __future__ import annotations
@@ -32,6 +33,10 @@ from pushrec.step_location import DecisionState, StepLocationCalculator
 OUTCOMES = ("stopped", "fell", "stepped", "timeout", "error")
 Observer = Callable[[RobotState, "np.ndarray | None"], None]
 SUPPORT, FREE = "right", "left"
+
+
+class NumericalFailure(ArithmeticError):
+    """The simulation failed numerically (instability flag, non-finite state, blow-up)."""
 
 
 @dataclass(frozen=True)
@@ -216,12 +221,26 @@ class Simulation:
         return self.backend.state()
 
     def run(self, spec: TrialSpec, observer: Observer | None = None) -> TrialResult:
-        """Simulate one trial; ``observer(state, desired_step)`` sees every control tick."""
+        """Simulate one trial; ``observer(state, desired_step)`` sees every control tick.
+
+        A numerical failure of the simulation (:class:`NumericalFailure`: a simulator
+        instability flag, a non-finite state, a blow-up; or a singular solve) ends the trial as
+        ``error`` with its message, and the simulator is then rebuilt and settled afresh, since
+        a simulator is not trusted after a blow-up (a NaN can corrupt PyBullet's broadphase).
+        Any other exception is a bug, not a data point: it propagates with its traceback.
+        """
         try:
             return self._run(spec, observer)
-        except (np.linalg.LinAlgError, FloatingPointError, ValueError, RuntimeError) as exc:
+        except (NumericalFailure, np.linalg.LinAlgError, FloatingPointError) as exc:
             msg = f"{type(exc).__name__}: {exc}"
+            self._rebuild()
             return TrialResult(outcome="error", message=msg + "\n" + traceback.format_exc(limit=3))
+
+    def _rebuild(self) -> None:
+        """A fresh backend, settled again (deterministic: the same initial state)."""
+        self.backend.close()
+        self.backend = instantiate(self.cfg.backend, _partial_=True)(robot=self.desc)
+        self.initial = self._settle()
 
     def _run(self, spec: TrialSpec, observer: Observer | None) -> TrialResult:
         tr = self.trial_cfg
@@ -244,19 +263,15 @@ class Simulation:
         while True:
             s = be.state()
             if not (np.all(np.isfinite(s.com)) and np.all(np.isfinite(s.com_vel))):
-                res.outcome, res.message = "error", "non-finite state"
-                break
+                raise NumericalFailure(f"non-finite state at t = {s.time - t0:.3f} s")
             if be.unstable():
-                res.outcome, res.message = "error", f"simulator instability: {be.warnings()}"
-                break
+                raise NumericalFailure(f"simulator instability: {be.warnings()}")
             speed = float(np.linalg.norm(s.com_vel))
             if speed > tr.max_com_speed:
-                res.outcome = "error"
-                res.message = (
+                raise NumericalFailure(
                     f"numerically unstable: CoM speed {speed:.2f} m/s exceeds "
                     f"trial.max_com_speed={tr.max_com_speed} m/s"
                 )
-                break
             if lipm.has_fallen(s, tr.fall_com_height) or (
                 tr.fall_torso_height is not None
                 and s.base_pos[2] + float(s.base_rot[2] @ self._torso_com) < tr.fall_torso_height

@@ -125,15 +125,28 @@ class MujocoBackend:
         self._fresh = True
 
     def snapshot(self) -> np.ndarray:
-        """Full integration state plus the step counter."""
+        """Full integration state, MuJoCo's warning counters and the step counter."""
         size = mujoco.mj_stateSize(self.model, self._state_spec)
         buf = np.empty(size)
         mujoco.mj_getState(self.model, self.data, buf, self._state_spec)
-        return np.concatenate([buf, [float(self._step_count)]])
+        w = self.data.warning
+        counters = [
+            float(x) for i in range(len(_WARNING_NAMES)) for x in (w[i].number, w[i].lastinfo)
+        ]
+        return np.concatenate([buf, counters, [float(self._step_count)]])
 
     def restore(self, snap: np.ndarray) -> None:
-        """Return to a snapshot taken by :meth:`snapshot`."""
-        mujoco.mj_setState(self.model, self.data, snap[:-1], self._state_spec)
+        """Return to a snapshot taken by :meth:`snapshot`, warning counters included.
+
+        ``mj_setState`` leaves ``data.warning`` alone; :meth:`unstable` reads those counters
+        cumulatively, so without this one blow-up would mark every later trial unstable.
+        """
+        n = 2 * len(_WARNING_NAMES)
+        state, counters = snap[: -1 - n], snap[-1 - n : -1]
+        mujoco.mj_setState(self.model, self.data, state, self._state_spec)
+        for i in range(len(_WARNING_NAMES)):
+            self.data.warning[i].number = round(counters[2 * i])
+            self.data.warning[i].lastinfo = round(counters[2 * i + 1])
         self._after_reset(round(snap[-1]))
 
     def schedule_push(self, push: Push | None) -> None:

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pushrec import evaluation as ev
 from pushrec import plots
-from pushrec.config import CONF_DIR, OfflineProtocolConfig, to_schema
+from pushrec.config import OfflineProtocolConfig, to_schema
 from pushrec.learners.base import OffsetSample, build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
@@ -33,19 +33,15 @@ from pushrec.trial import PushSpec, TrialResult, TrialSpec
 def test_config(cfg: DictConfig) -> DictConfig:
     """The config the test trials run under.
 
-    ``evaluate.test_backend`` (e.g. ``pybullet``) swaps the simulator, so that offsets learned
-    on one backend are tested on the other.
+    ``test_backend=pybullet`` (a config group, composed and validated by Hydra like
+    ``backend``, so ``test_backend.erp=0.1`` works) swaps the simulator for the test, so that
+    offsets learned on one backend are tested on the other. Unset, the test runs on ``backend``.
     """
-    name = cfg.evaluate.test_backend
-    if not name:
+    if cfg.get("test_backend") is None:
         return cfg
-    path = CONF_DIR / "backend" / f"{name}.yaml"
-    if not path.is_file():
-        known = sorted(p.stem for p in (CONF_DIR / "backend").glob("*.yaml"))
-        raise ValueError(f"evaluate.test_backend={name!r}; expected one of {known}")
     plain = OmegaConf.to_container(cfg, resolve=True)
     assert isinstance(plain, dict)
-    plain["backend"] = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+    plain["backend"] = plain.pop("test_backend")
     return OmegaConf.create(plain)
 
 
@@ -134,6 +130,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         )
         summary = _summary(cfg, tr, test_pushes, lipm_sweep, learned_sweep)
         summary["test.backend"] = str(tcfg.backend._target_).rsplit(".", 1)[-1]
+        summary["test.backend_config"] = OmegaConf.to_container(tcfg.backend, resolve=True)
         if cfg.evaluate.oracle:
             summary.update(_oracle(tcfg, proto, test_pushes, learned_sweep.results, store))
         _write_tables(out_dir, tr, test_pushes, lipm_sweep.results, learned_sweep.results)
