@@ -53,7 +53,7 @@ def test_stepping_at_the_lipm_capture_point_leaves_near_zero_stopping_energy() -
     xs, vs = _lipm_stance(x0, v0, step, z, 2.5)
     e = [lipm.stopping_energy(x - step, v, z, G) for x, v in zip(xs, vs, strict=True)]
     assert e[0] > 0.1
-    assert min(e) < 1e-4
+    assert min(e) < 1e-4  # the sampled LIPM stance passes the foot between two samples
     # Stepping 5 cm short of it leaves a clear residual: the measure separates good from bad.
     short = step - 0.05 * v0 / np.linalg.norm(v0)
     xs, vs = _lipm_stance(x0, v0, short, z, 2.5)

@@ -41,10 +41,14 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     for key in KEYS:
         assert key in s, key
     assert s["pre.trials"] == s["post.trials"] == 20 and s["learning.trials"] == 40
-    assert 0.0 <= s["pre.success_rate"] <= 1.0 and 0 <= s["learning.falls"] <= 40
     assert s["pre.errors"] == s["learning.errors"] == s["post.errors"] == 0
     trials = pd.read_csv(first / "trials.csv")
     pre, post = trials[trials.phase == "pre"], trials[trials.phase == "post"]
+    assert s["pre.success_rate"] == (pre.outcome == "stopped").mean()
+    # The pre phase asks the untouched memory: every offset is exactly zero (pure LIPM) ...
+    assert (pre.offset_x == 0.0).all() and (pre.offset_y == 0.0).all()
+    # ... and learning moved it: the post phase, on the same pushes, asks for other offsets.
+    assert ((post.offset_x != 0.0) | (post.offset_y != 0.0)).any()
     assert list(pre.force) == list(post.force) and list(pre.angle_deg) == list(post.angle_deg)
     assert not set(trials[trials.phase == "learn"].force) & set(pre.force)  # its own pushes
     assert trials.angle_deg.between(-45, 225).all() and trials.force.between(200, 450).all()
@@ -72,18 +76,27 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     assert r["learning.trials"] == 0
 
 
-def test_knn_learns_on_the_same_stream(tmp_path) -> None:
-    d = run_dir(
-        pushrec(
-            "experiment=online_smoke",
-            "learner=knn",
-            f"cache.dir={tmp_path}/cache",
-            "tracking=none",
-            f"hydra.run.dir={tmp_path}/k",
+def test_online_learning_helps_on_three_smoke_streams(tmp_path) -> None:
+    """kNN on the smoke stream, push seeds 0, 1, 2: post >= pre on identical pushes, > twice.
+
+    kNN, because the smoke stream's 40 learning trials are too few for the RBF memory, whose
+    3 cm bumps rarely meet the pre/post pushes (its post equals its pre on two of three).
+    """
+    rates = []
+    for seed in (0, 1, 2):
+        d = run_dir(
+            pushrec(
+                "experiment=online_smoke",
+                "learner=knn",
+                f"push.seed={seed}",
+                f"cache.dir={tmp_path}/cache",
+                "tracking=none",
+                f"hydra.run.dir={tmp_path}/k{seed}",
+            )
         )
-    )
-    s = json.loads((d / "summary.json").read_text())
-    assert s["learner"] == "knn"
-    assert s["learning.trials"] == 40 and s["post.trials"] == 20
-    assert s["learning.errors"] == s["post.errors"] == 0  # the learner answers every query
-    assert s["learning.falls"] < 40
+        s = json.loads((d / "summary.json").read_text())
+        assert s["learner"] == "knn" and s["learning.trials"] == 40 and s["post.trials"] == 20
+        assert s["learning.errors"] == s["post.errors"] == 0
+        rates.append((s["pre.success_rate"], s["post.success_rate"]))
+    assert all(post >= pre for pre, post in rates), rates
+    assert sum(post > pre for pre, post in rates) >= 2, rates

@@ -1,0 +1,122 @@
+"""What the simulator itself did at every physics step of a trial, read from its own data.
+
+The audit does not ask the backend what it applied: on MuJoCo it reads ``MjData`` (actuator
+forces, ``xfrc_applied``, ``qfrc_applied``, the constraint forces of each floor contact); on
+PyBullet it stands between the backend and its ``BulletClient`` and records every call that
+reaches the engine (torques sent, external forces, any reset of the robot's state) and reads
+the contact forces the engine reports after each ``stepSimulation``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from pushrec.backends.mujoco import MujocoBackend
+from pushrec.trial import Simulation
+
+RESETS = ("resetBasePositionAndOrientation", "resetBaseVelocity", "resetJointState")
+
+
+class _BulletRecorder:
+    """A proxy of a ``BulletClient`` that records what is sent to the engine."""
+
+    def __init__(self, client: Any, audit: PhysicsAudit) -> None:
+        self._client, self._audit = client, audit
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._client, name)
+        if name == "setJointMotorControlArray":
+
+            def send(body: int, joints: list[int], mode: int, **kw: Any) -> Any:
+                self._audit.sent_torques = np.asarray(kw.get("forces", []), dtype=float)
+                self._audit.modes.add(mode)
+                return attr(body, joints, mode, **kw)
+
+            return send
+        if name == "applyExternalForce":
+
+            def push(body: int, link: int, force: Any, pos: Any, frame: int) -> Any:
+                self._audit.step_push += np.asarray(force, dtype=float)
+                return attr(body, link, force, pos, frame)
+
+            return push
+        if name in RESETS or name == "applyExternalTorque":
+            self._audit.forbidden.append(name)
+        return attr
+
+
+class PhysicsAudit:
+    """Wraps ``sim.backend.step`` so that every physics step is checked and integrated.
+
+    After a trial: ``outside``/``inside`` count the physics steps with an external force
+    outside/inside ``window``; ``over`` the steps with an actuator beyond its limit;
+    ``forbidden`` the state resets or torque pokes sent during the trial (PyBullet);
+    ``impulse`` (3,) the time integral of floor contact force + push; ``duration`` the time
+    the audit saw.
+    """
+
+    def __init__(self, sim: Simulation, window: tuple[float, float]) -> None:
+        self.sim, self.window = sim, window
+        self.outside = self.inside = self.over = 0
+        self.forbidden: list[str] = []
+        self.modes: set[int] = set()
+        self.sent_torques = np.zeros(12)
+        self.step_push = np.zeros(3)
+        self.impulse = np.zeros(3)
+        self.duration = 0.0
+        be = sim.backend
+        self._orig = be.step
+        self._mujoco = isinstance(be, MujocoBackend)
+        limits = be.torque_limits
+        dt = be.timestep
+        if not self._mujoco:
+            self._client = be.client  # type: ignore[attr-defined]
+            be.client = _BulletRecorder(self._client, self)  # type: ignore[attr-defined]
+
+        def step(torques: np.ndarray, n: int) -> None:
+            for _ in range(n):
+                t = be.time
+                self.step_push = np.zeros(3)
+                self._orig(torques, 1)
+                push, applied, contact = self._read()
+                in_window = window[0] - 1e-9 <= t < window[1] - 1e-9
+                if np.linalg.norm(push) > 0:
+                    self.inside += in_window
+                    self.outside += not in_window
+                self.over += int(np.any(np.abs(applied) > limits + 1e-9))
+                self.impulse += (contact + push) * dt
+                self.duration += dt
+
+        be.step = step  # type: ignore[method-assign]
+
+    def _read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(external force, actuator torques, floor contact force on the robot) of the step."""
+        be = self.sim.backend
+        if self._mujoco:
+            m, d = be.model, be.data  # type: ignore[attr-defined]
+            assert not np.any(d.qfrc_applied), "generalized forces applied to the robot"
+            floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+            total, f6 = np.zeros(3), np.zeros(6)
+            for i in range(d.ncon):
+                c = d.contact[i]
+                if floor not in (c.geom1, c.geom2):
+                    continue
+                mujoco.mj_contactForce(m, d, i, f6)
+                world = c.frame.reshape(3, 3).T @ f6[:3]  # the force geom1 exerts on geom2
+                total += world if c.geom1 == floor else -world
+            return d.xfrc_applied[:, :3].sum(axis=0), d.actuator_force.copy(), total
+        total = np.zeros(3)
+        for cp in self._client.getContactPoints(bodyA=be.body, bodyB=be.plane):  # type: ignore[attr-defined]
+            total += cp[9] * np.asarray(cp[7])  # normal force, on A (the robot) along n_B→A
+            total += cp[10] * np.asarray(cp[11]) + cp[12] * np.asarray(cp[13])  # friction on A
+        return self.step_push.copy(), self.sent_torques.copy(), total
+
+    def close(self) -> None:
+        """Give the backend its own step and client back."""
+        be = self.sim.backend
+        be.step = self._orig  # type: ignore[method-assign]
+        if not self._mujoco:
+            be.client = self._client  # type: ignore[attr-defined]
