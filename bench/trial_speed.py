@@ -20,7 +20,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from hydra import compose, initialize_config_dir
 
 from pushrec.config import register
-from pushrec.trial import PushSpec, Simulation, TrialSpec
+from pushrec.records import PushSpec, TrialSpec
+from pushrec.trial import Simulation
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 PUSHES = [(f, a) for f in (150.0, 350.0, 550.0) for a in (0.0, 90.0, 180.0, -45.0)]
@@ -34,7 +35,7 @@ def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
     """
     be = sim.backend
     state = sim.initial_state()
-    tau = sim.stepping_system((0.0, 0.0))(state, be.dynamics())
+    tau = sim.control_systems((0.0, 0.0), None)(state, be.dynamics())
     done, elapsed = 0, 0.0
     while done < steps:
         be.restore(sim.initial)

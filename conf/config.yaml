@@ -24,6 +24,10 @@ trial:
   fall_com_height: 0.65  # m, a fall (paper §IV-B)
   fall_torso_height: null  # m, torso CoM height that ends a trial as a fall (on-line: 0.85)
   max_com_speed: 5.0     # m/s: no push here gets the CoM past ~3 m/s; faster is a blow-up (error)
+  second_step:           # the trailing foot back on the floor ends the trial as `stepped`
+    force: 5.0           # N of normal force on it
+    liftoff_height: 0.01 # m above the support sole: it had lifted off...
+    liftoff_timeout: 0.2 # s: ...or this long after touchdown it should have
 
 stopped:                 # Stopped State (paper §II): all below threshold for the dwell
   com_speed: 0.05        # m/s

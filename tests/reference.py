@@ -69,7 +69,8 @@ def _trials(backend: str) -> list[dict[str, Any]]:
     from hydra import compose, initialize_config_dir
 
     from pushrec.config import register
-    from pushrec.trial import PushSpec, Simulation, TrialSpec
+    from pushrec.records import PushSpec, TrialSpec
+    from pushrec.trial import Simulation
 
     register()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):

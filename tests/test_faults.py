@@ -12,7 +12,8 @@ import pytest
 
 from pushrec.backends.base import Push
 from pushrec.experiments.offline import test_config as offline_test_config
-from pushrec.trial import PushSpec, Simulation, TrialSpec
+from pushrec.records import PushSpec, TrialSpec
+from pushrec.trial import Simulation
 from tests import reference
 from tests.broken_learner import RaisingLearner
 from tests.conftest import pushrec
@@ -67,13 +68,8 @@ def test_a_blow_up_then_an_ordinary_trial_gives_the_fresh_process_result(
 
 
 def test_a_bug_in_a_learner_is_raised_not_recorded(sim: Simulation) -> None:
-    old = sim.learner
-    sim.learner = RaisingLearner()  # type: ignore[assignment]
-    try:
-        with pytest.raises(KeyError, match="coding error"):
-            sim.run(TrialSpec(push=PushSpec(350.0, 0.0, 0.05), offset=None))
-    finally:
-        sim.learner = old
+    with pytest.raises(KeyError, match="coding error"):
+        sim.run(TrialSpec(push=PushSpec(350.0, 0.0, 0.05)), learner=RaisingLearner())
     # A trial that needs no learner still runs on the same simulation afterwards.
     assert sim.run(TrialSpec(push=PushSpec(0.0, 0.0, 0.05))).outcome == "stopped"
 

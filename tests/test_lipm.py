@@ -7,6 +7,8 @@ import pytest
 
 from pushrec import lipm
 from pushrec.backends.base import FootState, RobotState
+from pushrec.config import StoppedConfig
+from pushrec.outcome import StoppedStateMonitor, TopOfStance, has_fallen
 
 G = 9.81
 
@@ -86,7 +88,7 @@ def _state(
     )
 
 
-TH = lipm.StoppedThresholds(
+TH = StoppedConfig(
     com_speed=0.05,
     angular_momentum=0.5,
     com_acceleration=0.5,
@@ -96,22 +98,22 @@ TH = lipm.StoppedThresholds(
 
 
 def test_stopped_state_needs_the_dwell_and_one_foot() -> None:
-    mon = lipm.StoppedStateMonitor(TH)
+    mon = StoppedStateMonitor(TH)
     times = np.arange(0.0, 0.3, 0.004)
     flags = [mon.update(_state(t), "right") for t in times]
     assert not any(f for f, t in zip(flags, times, strict=True) if t < 0.25 - 1e-9)
     assert flags[-1]
     # A transient pass (top of stance) is not a stop.
-    mon.reset()
+    mon = StoppedStateMonitor(TH)
     seq = [_state(t, speed=0.0 if 0.1 < t < 0.2 else 0.3) for t in times]
     assert not any(mon.update(s, "right") for s in seq)
     # The other foot on the floor is not a one-foot Stopped State.
-    mon.reset()
+    mon = StoppedStateMonitor(TH)
     assert not any(mon.update(_state(t, left_force=10.0), "right") for t in times)
 
 
 def test_top_of_stance_keeps_the_minimum() -> None:
-    top = lipm.TopOfStance(height=0.9, gravity=G)
+    top = TopOfStance(height=0.9, gravity=G)
     for t, v in [(0.0, 0.5), (0.1, 0.2), (0.2, 0.3)]:
         top.update(_state(t, speed=v), "right")
     assert top.error == pytest.approx(0.5 * 0.2**2)
@@ -119,5 +121,5 @@ def test_top_of_stance_keeps_the_minimum() -> None:
 
 
 def test_fall_by_com_height() -> None:
-    assert lipm.has_fallen(_state(0.0, com_z=0.6), 0.65)
-    assert not lipm.has_fallen(_state(0.0, com_z=0.7), 0.65)
+    assert has_fallen(_state(0.0, com_z=0.6), 0.65)
+    assert not has_fallen(_state(0.0, com_z=0.7), 0.65)

@@ -7,8 +7,7 @@ import pytest
 
 from pushrec.learners.online import correction
 from pushrec.learners.rbf import RbfMemory
-from pushrec.step_location import DecisionState
-from pushrec.trial import TrialResult
+from pushrec.records import DecisionState, TrialResult
 
 
 def memory() -> RbfMemory:

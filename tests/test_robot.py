@@ -107,7 +107,7 @@ def test_stepping_under_noise_raises_no_warning(sim: Simulation) -> None:
     be = sim.backend
     be.restore(sim.initial)
     rng = np.random.default_rng(0)
-    base = sim.stepping_system((0.0, 0.0))
+    base = sim.control_systems((0.0, 0.0), None)
     for _ in range(500):
         s = be.state()
         tau = base(s, be.dynamics()) + rng.normal(0.0, 0.05, 12) * be.torque_limits

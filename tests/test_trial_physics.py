@@ -12,9 +12,10 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from pushrec import lipm
+from pushrec.outcome import StoppedStateMonitor
 from pushrec.protocols import centre_out, offset_grid
-from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
+from pushrec.records import PushSpec, TrialResult, TrialSpec
+from pushrec.trial import Simulation
 from tests.physics_audit import PhysicsAudit
 
 pytestmark = pytest.mark.slow
@@ -89,14 +90,14 @@ def test_momentum_balance_over_a_whole_trial(
 
 def test_undisturbed_balance_for_five_seconds(backend_sim: Simulation) -> None:
     sim = backend_sim
-    th = sim.thresholds
+    th = sim.stopped
     late: list[bool] = []
     left_forces: list[float] = []
 
     def watch(s, _target) -> None:
         left_forces.append(s.feet["left"].normal_force)
         if s.time - sim.t0 >= 4.0:
-            late.append(lipm.StoppedStateMonitor.instantaneous(s, "right", th))
+            late.append(StoppedStateMonitor.instantaneous(s, "right", th))
 
     r = sim.run(TrialSpec(push=push(0.0, 0.0), record=True), observer=watch)
     assert r.outcome == "stopped"
@@ -146,7 +147,7 @@ def test_negative_control_stepping_behind_the_com_never_stops(
 def test_same_spec_twice_same_time_series_finite_and_known_outcomes(
     backend_sim: Simulation,
 ) -> None:
-    from pushrec.trial import OUTCOMES
+    from pushrec.records import OUTCOMES
 
     spec = TrialSpec(push=push(350.0, 30.0), record=True)
     a, b = backend_sim.run(spec), backend_sim.run(spec)
@@ -176,7 +177,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 from hydra import compose, initialize_config_dir
 from pushrec.config import register
-from pushrec.trial import PushSpec, Simulation, TrialSpec
+from pushrec.trial import Simulation
+from pushrec.records import PushSpec, TrialSpec
 register()
 with initialize_config_dir(config_dir=sys.argv[1], version_base="1.3"):
     cfg = compose(config_name="config")

@@ -39,7 +39,8 @@ swing:
   max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
   duration: 0.25         # s, decision event to the end of the swing path
 
-stepping:
+stepping:                # π_step: balance, then the capture step
+  _target_: pushrec.controllers.stepping.SteppingControlSystem
   trigger_speed: 0.15    # m/s, horizontal CoM speed that starts the capture step
   com_height: 0.92       # m
   balance_cop_gain: 2.0  # β before the decision event (DCM law)
@@ -48,12 +49,11 @@ stepping:
   swing_cop_gain_range: [-3.0, 1.0]  # β limits during the swing
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
-stopping:
+stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted
+  _target_: pushrec.controllers.stopping.StoppingControlSystem
   com_height: 0.92       # m
   cop_gain: 2.0          # β (DCM law)
   lift_time: 0.25        # s, to lift the trailing leg
-  liftoff_timeout: 0.2   # s, the trailing foot must be off the floor by then
-  liftoff_height: 0.01   # m, sole height that counts as lifted off
   lift_height: 0.1       # m the trailing sole rises (relative to the torso)
   joint_limit_margin: 0.1  # rad the lifted pose keeps from the joint limits
   joint_kp: 400.0        # 1/s²

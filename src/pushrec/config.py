@@ -133,6 +133,7 @@ class SwingConfig:
 class SteppingConfig:
     """Stepping Control System π_step."""
 
+    _target_: str = MISSING  # the class (pushrec.controllers.stepping.SteppingControlSystem)
     trigger_speed: float = MISSING  # m/s, CoM speed that starts the capture step
     com_height: float = MISSING  # m, CoM height above the support sole
     balance_cop_gain: float = MISSING  # β of p = c + β(ξ − c) while balancing
@@ -145,11 +146,10 @@ class SteppingConfig:
 class StoppingConfig:
     """Stopping Control System π_stop."""
 
+    _target_: str = MISSING  # the class (pushrec.controllers.stopping.StoppingControlSystem)
     com_height: float = MISSING  # m, CoM height above the new support sole
     cop_gain: float = MISSING  # β of p = c + β(ξ − c), c the sole centre
     lift_time: float = MISSING  # s, to lift the trailing leg
-    liftoff_timeout: float = MISSING  # s, the trailing foot must have left the floor by then
-    liftoff_height: float = MISSING  # m, sole height that counts as lifted off
     lift_height: float = MISSING  # m the trailing sole rises (in the torso frame)
     joint_limit_margin: float = MISSING  # rad kept from the joint limits by the lifted pose
     joint_kp: float = MISSING  # 1/s², trailing-leg joint PD
@@ -261,6 +261,15 @@ class OnlineConfig:
 
 
 @dataclass
+class SecondStepConfig:
+    """When the trailing foot coming down again ends a trial as ``stepped``."""
+
+    force: float = MISSING  # N, normal force on the trailing foot that counts as a step
+    liftoff_height: float = MISSING  # m above the support sole that counts as lifted off
+    liftoff_timeout: float = MISSING  # s after touchdown: by then it must have lifted off
+
+
+@dataclass
 class TrialConfig:
     """Initial state, push timing and end conditions of a trial."""
 
@@ -272,6 +281,7 @@ class TrialConfig:
     fall_com_height: float = MISSING  # m
     fall_torso_height: Optional[float] = MISSING  # noqa: UP045 - m, torso CoM; null: off
     max_com_speed: float = MISSING  # m/s; faster is a numerical blow-up (outcome error)
+    second_step: SecondStepConfig = field(default_factory=SecondStepConfig)
 
 
 @dataclass

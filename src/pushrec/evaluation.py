@@ -6,11 +6,11 @@ Stop counts, mean squared stopping error, capture regions, paired tests (exact M
 from __future__ import annotations
 
 from collections.abc import Sequence
-from math import comb
 
 import numpy as np
+from scipy.stats import binomtest
 
-from pushrec.trial import TrialResult
+from pushrec.records import TrialResult
 
 
 def stopped(results: Sequence[TrialResult]) -> int:
@@ -61,6 +61,5 @@ def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> tuple[float, int, int
     n = only_a + only_b
     if n == 0:
         return 1.0, 0, 0
-    k = min(only_a, only_b)
-    p = 2.0 * sum(comb(n, i) for i in range(k + 1)) / 2.0**n
-    return min(1.0, p), only_a, only_b
+    # Under H0 the discordant pairs split as Binomial(n, 1/2): the exact two-sided test.
+    return float(binomtest(only_a, n, 0.5).pvalue), only_a, only_b

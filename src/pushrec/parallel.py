@@ -19,8 +19,9 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from pushrec.learners.base import Learner
+from pushrec.records import TrialResult, TrialSpec
 from pushrec.store import TrialStore, physics_fingerprint, trial_key
-from pushrec.trial import Simulation, TrialResult, TrialSpec
+from pushrec.trial import Simulation
 
 _SIMS: dict[str, Simulation] = {}
 
@@ -49,8 +50,7 @@ def run_batch(
     """Worker: run ``specs`` on this process's settled simulation with ``learner``."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     sim = _simulation(cfg, fingerprint)
-    sim.learner = learner
-    return [sim.run(spec) for spec in specs]
+    return [sim.run(spec, learner=learner) for spec in specs]
 
 
 def map_trials(

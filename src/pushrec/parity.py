@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from omegaconf import DictConfig
 
-from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
+from pushrec.records import PushSpec, TrialResult, TrialSpec
+from pushrec.trial import Simulation
 
 # (force N, direction deg, offset m): on MuJoCo 6 stop and 4 fall.
 CASES: tuple[tuple[float, float, tuple[float, float]], ...] = (

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
-from pushrec.trial import TrialResult
+from pushrec.records import TrialResult
 
 
 def _save(fig: Any, path: Path, *, dpi: int = 120, bbox_inches: str | None = None) -> Path:

@@ -1,11 +1,16 @@
-"""Push protocols and offset grids (the paper's §IV-B grids). All deterministic."""
+"""Push protocols: the off-line grids (§IV-B), offset grids, the on-line random streams (§IV-C).
+
+All deterministic: the random streams are drawn from ``numpy.random.SeedSequence(seed)``.
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from pushrec.config import PushGridConfig, RangeConfig
-from pushrec.trial import PushSpec
+from pushrec.config import OnlineProtocolConfig, PushGridConfig, RangeConfig
+from pushrec.records import PushSpec
 
 
 def values(r: RangeConfig) -> np.ndarray:
@@ -50,3 +55,31 @@ def centre_out(offsets: np.ndarray) -> np.ndarray:
     """
     d = np.linalg.norm(offsets, axis=1)
     return offsets[np.argsort(d, kind="stable")]
+
+
+def draw_pushes(
+    proto: OnlineProtocolConfig, n: int, seed: np.random.SeedSequence
+) -> list[PushSpec]:
+    """``n`` random pushes: force and direction uniform in their intervals."""
+    rng = np.random.default_rng(seed)
+    forces = rng.uniform(proto.forces.min, proto.forces.max, n)
+    angles = rng.uniform(proto.directions.min, proto.directions.max, n)
+    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    return [
+        PushSpec(force=float(f), angle_deg=float(a), duration=proto.duration, point=point)
+        for f, a in zip(forces, angles, strict=True)
+    ]
+
+
+def streams(proto: OnlineProtocolConfig, phases: Any) -> dict[str, list[PushSpec]]:
+    """The pushes of each phase.
+
+    ``post`` repeats ``pre`` (both drawn from one seed, the learning phase from another).
+    """
+    frozen, learning = np.random.SeedSequence(proto.seed).spawn(2)
+    shared = draw_pushes(proto, max(int(phases.pre), int(phases.post)), frozen)
+    return {
+        "pre": shared[: int(phases.pre)],
+        "learn": draw_pushes(proto, int(phases.learn), learning),
+        "post": shared[: int(phases.post)],
+    }

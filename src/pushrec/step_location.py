@@ -9,51 +9,12 @@ into the simulator's future.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from pushrec import lipm
 from pushrec.backends.base import RobotState
 from pushrec.learners.base import Learner
-
-
-@dataclass(frozen=True)
-class DecisionState:
-    """What the calculator (and a learner) knows when it is queried. World frame, SI units."""
-
-    time: float  # s
-    com: np.ndarray  # (3,)
-    com_vel: np.ndarray  # (3,)
-    support_pos: np.ndarray  # (3,) support sole centre
-    support_yaw: float  # rad
-    cop: np.ndarray  # (2,) support CoP the prediction assumes
-    time_to_touchdown: float  # s, planned
-    lipm_point: np.ndarray  # (2,) LIPM capture point (predicted to touchdown if configured)
-
-    @property
-    def com_velocity_angle(self) -> float:
-        """Angle of the horizontal CoM velocity from the forward axis, degrees in (−180, 180]."""
-        return float(np.degrees(np.arctan2(self.com_vel[1], self.com_vel[0])))
-
-    @property
-    def com_distance(self) -> float:
-        """Horizontal distance of the CoM from the support sole centre, m."""
-        return float(np.linalg.norm(self.com[:2] - self.support_pos[:2]))
-
-    @property
-    def lipm_point_rel(self) -> np.ndarray:
-        """LIPM capture point relative to the support sole centre, m."""
-        return self.lipm_point - self.support_pos[:2]
-
-
-@dataclass(frozen=True)
-class StepQuery:
-    """One answer of the calculator."""
-
-    decision: DecisionState
-    offset: np.ndarray  # (2,) m
-    desired: np.ndarray  # (2,) desired step location, world, m
+from pushrec.records import DecisionState, StepQuery
 
 
 class StepLocationCalculator:

@@ -22,7 +22,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from pushrec.trial import TrialResult, TrialSpec
+from pushrec.records import TrialResult, TrialSpec
 
 PACKAGE = Path(__file__).resolve().parent
 PHYSICS_KEYS = ("backend", "robot", "controller", "trial", "stopped", "measures", "step")

@@ -19,7 +19,8 @@ from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.swing import SwingTrajectory, foot_task_acc
 from pushrec.controllers.wholebody import reachable_com_height, single_support
-from pushrec.step_location import StepLocationCalculator, StepQuery
+from pushrec.records import Phase, StepQuery
+from pushrec.step_location import StepLocationCalculator
 
 
 class SteppingControlSystem:
@@ -51,20 +52,13 @@ class SteppingControlSystem:
         self.free = "left" if support == "right" else "right"
         self.hold = np.asarray(hold, dtype=float).copy()
         self.yaw = yaw
-        self.phase = "balance"
+        self.phase = Phase.BALANCE
         self.swing: SwingTrajectory | None = None
         self.decision_time: float | None = None
         self.query: StepQuery | None = None
         self.touchdown_time: float | None = None
         self.cop = np.zeros(2)
         self._beta = 0.0
-
-    @property
-    def planned_touchdown(self) -> float:
-        """Planned touchdown time, s (inf before the decision event)."""
-        if self.swing is None:
-            return float("inf")
-        return self.swing.contact_time
 
     @property
     def touched_down(self) -> bool:
@@ -146,8 +140,11 @@ class SteppingControlSystem:
         support = state.feet[self.support]
         free = state.feet[self.free]
         t = state.time
-        if self.phase == "balance" and float(np.linalg.norm(state.com_vel[:2])) > st.trigger_speed:
-            self.phase = "swing"
+        if (
+            self.phase is Phase.BALANCE
+            and float(np.linalg.norm(state.com_vel[:2])) > st.trigger_speed
+        ):
+            self.phase = Phase.SWING
             self.decision_time = t
             sw = cfg.swing
             keep = (support.pos[:2], 2 * self.kin.foot_half + sw.foot_clearance)
@@ -155,7 +152,7 @@ class SteppingControlSystem:
             self._ask(state, first=True, contact_time=self.swing.contact_time)
             assert self.query is not None
             self.swing = self._trajectory(t, free.pos, self.query.desired, keep)
-        if self.phase == "balance":
+        if self.phase is Phase.BALANCE:
             gain, height = st.balance_cop_gain, st.com_height
             pos, vel, acc = self.hold, np.zeros(3), np.zeros(3)
         else:

@@ -26,6 +26,7 @@ from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics, rot_z
 from pushrec.controllers.swing import Quintic
 from pushrec.controllers.wholebody import flight_torques, reachable_com_height, single_support
+from pushrec.records import Phase
 
 
 class StoppingControlSystem:
@@ -64,11 +65,15 @@ class StoppingControlSystem:
         self._path = Quintic.plan(
             self.t0, self.t0 + sp.lift_time, q0, np.zeros(6), np.zeros(6), goal
         )
-        self.liftoff_time: float | None = None
         self.cop = np.zeros(2)
         self._off_since: float | None = None  # when the support foot last left the floor
         self._off_q = state.q.copy()  # the joint posture it had then
         self.brace_time: float | None = None  # when the stance was given up, if it was
+
+    @property
+    def phase(self) -> Phase:
+        """``stance``, or ``brace`` once the new support foot has been lost."""
+        return Phase.STANCE if self.brace_time is None else Phase.BRACE
 
     def _lifted_pose(self, state: RobotState, lift: float) -> np.ndarray:
         """Trailing-leg joint angles with its sole ``lift`` m higher, level, same torso pose."""
@@ -108,16 +113,9 @@ class StoppingControlSystem:
         """Joint torques for this control tick."""
         cfg, sp = self.cfg, self.cfg.stopping
         support = state.feet[self.support]
-        trailing = state.feet[self.trailing]
         if self._stance_lost(state):
             qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
             return flight_torques(dyn, qdd)
-        if (
-            self.liftoff_time is None
-            and not trailing.in_contact
-            and trailing.pos[2] - support.pos[2] > sp.liftoff_height
-        ):
-            self.liftoff_time = state.time
         cop, _ = dcm_cop(
             state,
             support=self.support,

@@ -13,20 +13,19 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec.experiments.trial import push_from_cfg
 from pushrec.parallel import map_trials
 from pushrec.plots import capture_grid_figure
 from pushrec.protocols import offset_grid
+from pushrec.records import OUTCOMES, PushSpec, TrialResult, TrialSpec
 from pushrec.store import open_store
 from pushrec.summary import write_summary
-from pushrec.trial import TrialResult, TrialSpec
 
 
 def region_summary(lipm_point: np.ndarray, results: list[TrialResult]) -> dict[str, Any]:
     """Capture points, their centroid and its offset from the LIPM point."""
     caps = np.array([r.desired_step for r in results if r.outcome == "stopped"])
     out: dict[str, Any] = {"capture_points": len(caps), "trials": len(results)}
-    for o in ("stopped", "fell", "stepped", "timeout", "error"):
+    for o in OUTCOMES:
         out[f"outcomes.{o}"] = sum(r.outcome == o for r in results)
     if len(caps):
         centroid = caps.mean(axis=0)
@@ -38,7 +37,7 @@ def region_summary(lipm_point: np.ndarray, results: list[TrialResult]) -> dict[s
 
 def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     """Sweep the grid for the configured push; write summary, table and Fig. 2."""
-    push = push_from_cfg(cfg)
+    push = PushSpec.from_config(cfg.push)
     offsets = offset_grid(int(cfg.grid.n), float(cfg.grid.span))
     specs = [TrialSpec(push=push, offset=(float(dx), float(dy))) for dx, dy in offsets]
     store = open_store(cfg)

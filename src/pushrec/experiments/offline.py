@@ -22,12 +22,12 @@ from omegaconf import DictConfig, OmegaConf
 from pushrec import evaluation as ev
 from pushrec import plots
 from pushrec.config import OfflineProtocolConfig, to_schema
-from pushrec.learners.base import OffsetSample, build, fingerprint
+from pushrec.learners.base import build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
+from pushrec.records import OffsetSample, PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
 from pushrec.summary import write_summary
-from pushrec.trial import PushSpec, TrialResult, TrialSpec
 
 
 def test_config(cfg: DictConfig) -> DictConfig:

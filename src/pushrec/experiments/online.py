@@ -22,37 +22,11 @@ from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import build, fingerprint
 from pushrec.parallel import Sweep, map_trials, run_batch
+from pushrec.protocols import streams
+from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
 from pushrec.summary import write_summary
-from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
-
-
-def draw_pushes(
-    proto: OnlineProtocolConfig, n: int, seed: np.random.SeedSequence
-) -> list[PushSpec]:
-    """``n`` random pushes: force and direction uniform in their intervals."""
-    rng = np.random.default_rng(seed)
-    forces = rng.uniform(proto.forces.min, proto.forces.max, n)
-    angles = rng.uniform(proto.directions.min, proto.directions.max, n)
-    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
-    return [
-        PushSpec(force=float(f), angle_deg=float(a), duration=proto.duration, point=point)
-        for f, a in zip(forces, angles, strict=True)
-    ]
-
-
-def streams(proto: OnlineProtocolConfig, phases: Any) -> dict[str, list[PushSpec]]:
-    """The pushes of each phase.
-
-    ``post`` repeats ``pre`` (both drawn from one seed, the learning phase from another).
-    """
-    frozen, learning = np.random.SeedSequence(proto.seed).spawn(2)
-    shared = draw_pushes(proto, max(int(phases.pre), int(phases.post)), frozen)
-    return {
-        "pre": shared[: int(phases.pre)],
-        "learn": draw_pushes(proto, int(phases.learn), learning),
-        "post": shared[: int(phases.post)],
-    }
+from pushrec.trial import Simulation
 
 
 def _learning_phase(
@@ -66,7 +40,6 @@ def _learning_phase(
     from tqdm import tqdm
 
     sim = Simulation(cfg)
-    sim.learner = learner
     phys = physics_fingerprint(cfg)
     results, shots, simulated, reused = [], {}, 0, 0
     falls = 0
@@ -77,7 +50,7 @@ def _learning_phase(
             key = trial_key(spec, phys)
             cached = store.get_many([key]).get(key) if store is not None else None
             if cached is None:
-                r = sim.run(spec)
+                r = sim.run(spec, learner=learner)
                 simulated += 1
                 if store is not None:
                     store.put_many([(key, r)])

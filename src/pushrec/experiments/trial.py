@@ -9,26 +9,17 @@ import numpy as np
 from omegaconf import DictConfig
 
 from pushrec.filmstrip import FilmstripRecorder
+from pushrec.learners.base import build
+from pushrec.records import PushSpec, TrialSpec
 from pushrec.summary import write_summary
-from pushrec.trial import PushSpec, Simulation, TrialSpec
-
-
-def push_from_cfg(cfg: DictConfig) -> PushSpec:
-    """The ``push`` config block as a :class:`PushSpec`."""
-    p = cfg.push
-    return PushSpec(
-        force=float(p.force),
-        angle_deg=float(p.angle_deg),
-        duration=float(p.duration),
-        point=(float(p.point[0]), float(p.point[1]), float(p.point[2])),
-    )
+from pushrec.trial import Simulation
 
 
 def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     """Run one trial; write ``summary.json`` (and ``timeseries.csv``, ``filmstrip.png``)."""
     sim = Simulation(cfg)
     try:
-        push = push_from_cfg(cfg)
+        push = PushSpec.from_config(cfg.push)
         spec = TrialSpec(push=push, record=bool(cfg.record))
         film = None
         if cfg.render:
@@ -39,7 +30,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                 push_duration=push.duration,
                 push_vector=push.vector,
             )
-        result = sim.run(spec, observer=film)
+        result = sim.run(spec, learner=build(cfg.learner), observer=film)
         summary: dict[str, Any] = {
             "experiment": "trial",
             "push": {"force": push.force, "angle_deg": push.angle_deg, "duration": push.duration},

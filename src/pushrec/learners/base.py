@@ -8,22 +8,13 @@ from __future__ import annotations
 
 import hashlib
 import pickle
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from pushrec.step_location import DecisionState
-
-
-@dataclass(frozen=True)
-class OffsetSample:
-    """A decision state and its target offset (the capture-region centroid from the LIPM point)."""
-
-    decision: DecisionState
-    offset: np.ndarray  # (2,)
+    from pushrec.records import DecisionState
 
 
 @runtime_checkable

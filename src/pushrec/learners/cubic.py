@@ -22,8 +22,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from pushrec.learners.base import OffsetSample, PickleState
-from pushrec.step_location import DecisionState
+from pushrec.learners.base import PickleState
+from pushrec.records import DecisionState, OffsetSample
 
 
 def _wrap(deg: np.ndarray) -> np.ndarray:

@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from pushrec.step_location import DecisionState
+from pushrec.records import DecisionState
 
 FEATURES: dict[str, Callable[[DecisionState], float]] = {
     "velocity_angle_cos": lambda d: float(np.cos(np.radians(d.com_velocity_angle))),

@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec.trial import TrialResult
-
-FAILURES = ("fell", "stepped", "timeout")
+from pushrec.records import FAILURES, TrialResult
 
 
 def correction(

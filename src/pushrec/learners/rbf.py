@@ -19,8 +19,7 @@ import numpy as np
 
 from pushrec.learners.base import PickleState
 from pushrec.learners.online import correction
-from pushrec.step_location import DecisionState
-from pushrec.trial import TrialResult
+from pushrec.records import DecisionState, TrialResult
 
 
 class RbfMemory(PickleState):

@@ -22,10 +22,9 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from pushrec.learners import features as feats
-from pushrec.learners.base import OffsetSample, PickleState
+from pushrec.learners.base import PickleState
 from pushrec.learners.online import correction
-from pushrec.step_location import DecisionState
-from pushrec.trial import TrialResult
+from pushrec.records import DecisionState, OffsetSample, TrialResult
 
 
 class SklearnOffset(PickleState):

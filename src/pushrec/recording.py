@@ -1,0 +1,117 @@
+"""What a trial keeps of its ticks: the time series (on request) and the states its result needs.
+
+:class:`TrialRecorder` sees every control tick after the controller ran; it notes the
+touchdown (the first tick of the stopping stance; the pre-impact CoM state is the tick before)
+and, with ``record=true``, one row per tick. :meth:`TrialRecorder.result` assembles the
+:class:`~pushrec.records.TrialResult` from the outcome, the control systems' reports and the
+end rules' top of stance.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from pushrec import robot as rb
+from pushrec.backends.base import RobotState
+from pushrec.outcome import TopOfStance
+from pushrec.records import Phase, StepQuery, TrialResult
+
+STANCE_PHASES = (Phase.STANCE, Phase.BRACE)
+
+
+class ControlReport(Protocol):
+    """What the control systems report about themselves (read-only)."""
+
+    @property
+    def phase(self) -> Phase: ...  # noqa: D102
+
+    @property
+    def support(self) -> str: ...  # noqa: D102
+
+    @property
+    def cop(self) -> np.ndarray: ...  # noqa: D102
+
+    @property
+    def query(self) -> StepQuery | None: ...  # noqa: D102
+
+    @property
+    def decision_time(self) -> float | None: ...  # noqa: D102
+
+
+class TrialRecorder:
+    """Per-tick record of one trial.
+
+    Args:
+        t0: simulation time at which the trial starts, s (times are recorded from it).
+        timeseries: keep one row per control tick.
+        torque_limits: (12,) N·m, to record the torques as the actuators apply them.
+    """
+
+    def __init__(self, t0: float, *, timeseries: bool, torque_limits: np.ndarray) -> None:
+        self.t0 = t0
+        self.rows: dict[str, list[Any]] | None = {} if timeseries else None
+        self.limits = torque_limits
+        self.touchdown: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._prev: RobotState | None = None
+
+    def tick(self, s: RobotState, control: ControlReport, tau: np.ndarray) -> None:
+        """Note one control tick (after the controller chose ``tau``)."""
+        if self.touchdown is None and control.phase in STANCE_PHASES:
+            before = self._prev if self._prev is not None else s
+            step = s.feet[control.support].pos[:2].copy()
+            self.touchdown = (s.time, step, before.com.copy(), before.com_vel.copy())
+        if self.rows is not None:
+            self._row(s, control, np.clip(tau, -self.limits, self.limits))
+        self._prev = s
+
+    def _row(self, s: RobotState, control: ControlReport, tau: np.ndarray) -> None:
+        support = control.support
+        row: dict[str, Any] = {
+            "time": s.time - self.t0,
+            "phase": str(control.phase),
+            "support": support,
+            **{f"com_{a}": s.com[i] for i, a in enumerate("xyz")},
+            **{f"com_vel_{a}": s.com_vel[i] for i, a in enumerate("xyz")},
+            **{f"ankle_{a}": s.feet[support].pos[i] for i, a in enumerate("xyz")},
+            "cop_x": control.cop[0],
+            "cop_y": control.cop[1],
+            **{f"{side}_force": s.feet[side].normal_force for side in rb.SIDES},
+            **{
+                f"{side}_sole_{a}": s.feet[side].pos[i]
+                for side in rb.SIDES
+                for i, a in enumerate("xyz")
+            },
+            **{f"tau_{n}": float(x) for n, x in zip(rb.joint_names(), tau, strict=True)},
+        }
+        assert self.rows is not None
+        for k, v in row.items():
+            self.rows.setdefault(k, []).append(v)
+
+    def result(
+        self, outcome: str, end: RobotState, control: ControlReport, top: TopOfStance
+    ) -> TrialResult:
+        """The trial's result, ending at state ``end`` with ``outcome``."""
+        t0 = self.t0
+        res = TrialResult(outcome=outcome)
+        res.end_time = end.time - t0
+        res.final_com_vel = end.com_vel.copy()
+        if control.decision_time is not None:
+            res.decision_time = control.decision_time - t0
+        if (q := control.query) is not None:
+            res.decision = q.decision
+            res.lipm_capture_point = q.decision.lipm_point.copy()
+            res.offset, res.desired_step = q.offset.copy(), q.desired.copy()
+        if self.touchdown is not None:
+            t, step, com, com_vel = self.touchdown
+            res.touchdown_time, res.actual_step = t - t0, step
+            res.touchdown_com, res.touchdown_com_vel = com, com_vel
+        if top.state is not None:
+            res.stopping_error = top.error
+            res.top_of_stance_time = top.state.time - t0
+            res.top_of_stance_com = top.state.com.copy()
+            res.top_of_stance_com_vel = top.state.com_vel.copy()
+        if self.rows is not None:
+            res.timeseries = {k: np.asarray(v) for k, v in self.rows.items()}
+        return res
