@@ -30,8 +30,9 @@ PUSHES = [(f, a) for f in (150.0, 350.0, 550.0) for a in (0.0, 90.0, 180.0, -45.
 def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
     """Raw physics speed on the same model from the same state, torques held.
 
-    MuJoCo: ``mj_step(model, data, nstep)``. PyBullet: ``stepSimulation()`` in a loop, the
-    torques sent once (the trial loop re-sends them every step).
+    MuJoCo: ``mj_step(model, data, nstep)`` (its actuators hold ``ctrl``). PyBullet:
+    ``stepSimulation()`` with the torques re-sent before every step, as the trial loop must
+    (``TORQUE_CONTROL`` lasts one step: sent once, the rest of the chunk times a limp robot).
     """
     be = sim.backend
     state = sim.initial_state()
@@ -42,12 +43,10 @@ def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
         if hasattr(be, "client"):  # PyBullet
             import pybullet
 
-            c = be.client
-            c.setJointMotorControlArray(
-                be.body, be._joints, pybullet.TORQUE_CONTROL, forces=tau.tolist()
-            )
+            c, body, joints, forces = be.client, be.body, be.joints, tau.tolist()
             t = time.perf_counter()
             for _ in range(chunk):
+                c.setJointMotorControlArray(body, joints, pybullet.TORQUE_CONTROL, forces=forces)
                 c.stepSimulation()
         else:
             import mujoco

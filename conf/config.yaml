@@ -12,6 +12,7 @@ defaults:
   - tracking: mlflow
   - experiment: trial
 
+gravity: 9.81            # m/s²: the simulators' and the controllers' model's, the one value
 record: false            # write the trial's time series (timeseries.csv)
 render: false            # write a film strip (filmstrip.png)
 

@@ -101,6 +101,7 @@ def test_a_bug_fails_the_run_loudly_and_its_mlflow_run_ends_failed(
     assert "KeyError" in runs[0].data.tags["error"]
 
 
+@pytest.mark.slow  # one CLI process each: seconds apiece
 @pytest.mark.parametrize(
     ("overrides", "named", "allowed"),
     [

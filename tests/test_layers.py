@@ -17,6 +17,7 @@ LAYERS: dict[str, int] = {
     "records": 0,
     "robot": 1,
     "urdf": 1,
+    "mjcf": 1,
     "config": 1,
     "backends": 2,
     "lipm": 3,

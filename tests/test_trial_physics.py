@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pushrec.outcome import StoppedStateMonitor
-from pushrec.protocols import centre_out, offset_grid
+from pushrec.protocols import offset_grid
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.trial import Simulation
 from tests.physics_audit import PhysicsAudit
@@ -25,6 +25,15 @@ DIRECTIONS_150 = np.linspace(-45.0, 225.0, 8)  # evenly over [−45°, 225°], e
 
 def push(force: float, angle: float) -> PushSpec:
     return PushSpec(force=force, angle_deg=angle, duration=0.05)
+
+
+def centre_out(offsets: np.ndarray) -> np.ndarray:
+    """The offsets ordered by distance from zero (ties keep grid order).
+
+    The search order for a capture point near the LIPM point.
+    """
+    d = np.linalg.norm(offsets, axis=1)
+    return offsets[np.argsort(d, kind="stable")]
 
 
 def first(

@@ -2,7 +2,7 @@
 # soles and the floor alike.
 _target_: pushrec.backends.mujoco.MujocoBackend
 timestep: 0.001        # s, physics step
-gravity: 9.81          # m/s²
+gravity: ${gravity}    # m/s², the one value in conf/config.yaml
 integrator: implicitfast
 cone: elliptic         # friction cone
 solver: Newton

@@ -6,7 +6,7 @@ defaults:
 
 name: default
 control_hz: 100          # Hz, torque updates; the physics steps at backend.timestep
-gravity: 9.81            # m/s², the controllers' model
+gravity: ${gravity}      # m/s², the controllers' model (conf/config.yaml)
 
 balance:                 # support-foot balance law, shared by both control systems
   height_kp: 60.0       # 1/s²
@@ -42,7 +42,7 @@ swing:
 stepping:                # π_step: balance, then the capture step
   _target_: pushrec.controllers.stepping.SteppingControlSystem
   trigger_speed: 0.15    # m/s, horizontal CoM speed that starts the capture step
-  com_height: 0.92       # m
+  com_height: ${trial.com_height}  # m, the initial posture's (conf/config.yaml)
   balance_cop_gain: 2.0  # β before the decision event (DCM law)
   step_distance: 0.3     # m: during the swing the support CoP steers the capture point to
                          # touch down this far from the support sole (clear of it)

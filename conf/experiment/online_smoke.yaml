@@ -1,14 +1,11 @@
 # @package _global_
-# A short on-line stream for tests and CI.
+# A short on-line stream for tests and CI: experiment=online with fewer trials.
 defaults:
-  - override /push: online
-  - override /learner: rbf
+  - online
+  - _self_
 
 experiment:
   name: online_smoke
-  _target_: pushrec.experiments.online.run
-trial:
-  fall_torso_height: 0.85
 online:
   phases: {pre: 20, learn: 40, post: 20}
   snapshots: [10, 20, 40]

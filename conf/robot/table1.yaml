@@ -21,6 +21,9 @@ shin_radius: 0.04          # m, collision capsule
 link_com_fraction: 0.4     # thigh and shin CoM at this fraction of their length from the top
 torso_size: [0.2, 0.3, 0.55]  # m, depth, width, height of the torso box (sets its inertia)
 friction: 1.0              # sole and floor sliding friction (below ~0.8 long steps slip)
+spin_friction: 0.005       # m, torsional friction of contacts (MuJoCo)
+roll_friction: 0.0001      # m, rolling friction of contacts (MuJoCo)
+joint_velocity_limit: 100.0  # rad/s, written to the URDF (no simulator here enforces it)
 
 link_masses:               # kg, one leg; they add up to leg_mass
   hip_yaw: 0.25

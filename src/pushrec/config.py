@@ -77,6 +77,9 @@ class RobotConfig:
     link_com_fraction: float = MISSING  # thigh/shin CoM position along the segment from its top
     torso_size: list[float] = MISSING  # m, [depth x, width y, height z] of the torso box
     friction: float = MISSING  # sliding friction of the soles (the floor gets the same)
+    spin_friction: float = MISSING  # torsional friction (MuJoCo), m
+    roll_friction: float = MISSING  # rolling friction (MuJoCo), m
+    joint_velocity_limit: float = MISSING  # rad/s, the URDF's joint limit (not enforced)
     link_masses: LinkMasses = field(default_factory=LinkMasses)
     joints: JointsConfig = field(default_factory=JointsConfig)
 
@@ -389,6 +392,7 @@ class EvaluateConfig:
 class Config:
     """The whole composed config."""
 
+    gravity: float = MISSING  # m/s², for the simulators and the controllers' model
     backend: Any = MISSING
     test_backend: Any = None  # the off-line test's simulator (conf/test_backend/); null: backend
     robot: RobotConfig = MISSING
@@ -424,9 +428,14 @@ def register() -> ConfigStore:
 
 
 def to_schema(node: Any, schema: type[T]) -> T:
-    """A config node (structured or plain) as an instance of its schema dataclass."""
-    from omegaconf import OmegaConf
+    """A config node (structured or plain) as an instance of its schema dataclass.
 
+    Interpolations (``${gravity}``) are resolved against the node's own config first.
+    """
+    from omegaconf import DictConfig, OmegaConf
+
+    if isinstance(node, DictConfig):
+        node = OmegaConf.to_container(node, resolve=True)
     obj = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
     assert isinstance(obj, schema)
     return obj

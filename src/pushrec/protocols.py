@@ -48,15 +48,6 @@ def offset_grid(n: int, span: float) -> np.ndarray:
     return np.column_stack([gx.ravel(), gy.ravel()])
 
 
-def centre_out(offsets: np.ndarray) -> np.ndarray:
-    """The offsets ordered by distance from zero (ties keep grid order).
-
-    The search order for a capture point near the LIPM point.
-    """
-    d = np.linalg.norm(offsets, axis=1)
-    return offsets[np.argsort(d, kind="stable")]
-
-
 def draw_pushes(
     proto: OnlineProtocolConfig, n: int, seed: np.random.SeedSequence
 ) -> list[PushSpec]:

@@ -1,9 +1,10 @@
 """The parametric humanoid of the paper's Table I, and the simulator files generated from it.
 
 One description (:class:`~pushrec.config.RobotConfig`, values in ``conf/robot/*.yaml``) builds a
-kinematic tree of :class:`Link` objects; :func:`to_mjcf` writes it as MJCF (the URDF writer
-uses the same tree). The torso is one rigid body ("mass in body" of Table I); each leg has six
-links and six actuated joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
+kinematic tree of :class:`Link` objects; :mod:`pushrec.mjcf` builds the MuJoCo model from it
+(with ``mujoco.MjSpec``) and the URDF writer uses the same tree. The torso is one rigid body
+("mass in body" of Table I); each leg has six links and six actuated joints: hip yaw, hip
+roll, hip pitch, knee, ankle pitch, ankle roll.
 
 Frames: x forward, y left, z up. The torso frame sits at the midpoint of the two hip joints.
 Sign conventions of the joints (right-hand rule about the joint axis): hip/knee/ankle pitch
@@ -100,13 +101,6 @@ class RobotDescription:
 
     cfg: RobotConfig
     links: list[Link]
-    shin_length: float
-    torso_com_height: float  # torso CoM above the hip centre, m
-
-    @property
-    def standing_hip_height(self) -> float:
-        """Height of the hip joints above the floor with straight legs, m."""
-        return self.cfg.leg_length
 
     def link(self, name: str) -> Link:
         """The link with this name (KeyError names the known links)."""
@@ -276,134 +270,33 @@ def describe(cfg: RobotConfig) -> RobotDescription:
         inertia=_box_inertia(cfg.body_mass, sx, sy, sz),
         geoms=[Geom("box", (sx / 2, sy / 2, sz / 2), (0.0, 0.0, torso_com))],
     )
-    return RobotDescription(
-        cfg=cfg, links=[torso, *legs], shin_length=shin, torso_com_height=torso_com
-    )
+    return RobotDescription(cfg=cfg, links=[torso, *legs])
 
 
 def _f(v: tuple[float, ...] | list[float] | np.ndarray) -> str:
     return " ".join(f"{x:.6g}" for x in v)
 
 
-# Colours of the two legs and the torso in pictures (both simulators).
-_RGBA = {"left": "0.35 0.55 0.85 1", "right": "0.85 0.45 0.35 1", "torso": "0.75 0.75 0.72 1"}
+# Colours of the two legs and the torso in pictures (both simulators), RGBA.
+RGBA: dict[str, tuple[float, float, float, float]] = {
+    "left": (0.35, 0.55, 0.85, 1.0),
+    "right": (0.85, 0.45, 0.35, 1.0),
+    "torso": (0.75, 0.75, 0.72, 1.0),
+}
+_RGBA = {part: " ".join(f"{x:g}" for x in rgba) for part, rgba in RGBA.items()}
 
-# Collision filtering: floor (bit 1) touches everything; the left leg (bit 2) and the right
-# leg (bit 4) touch each other and the floor but not themselves; the torso (bit 8) only the floor.
-_CONTACT_BITS = {"floor": (1, 1), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
-
-
-def to_mjcf(
-    desc: RobotDescription,
-    *,
-    timestep: float,
-    gravity: float,
-    options: dict[str, str] | None = None,
-    floor: bool = True,
-) -> str:
-    """Write the robot, a floor and a light as one MJCF scene.
-
-    Args:
-        desc: the robot.
-        timestep: physics step, s.
-        gravity: m/s², along −z.
-        options: extra ``<option>`` attributes (integrator, solver, cone, ...), as strings.
-        floor: include the floor (a model used only for its dynamics needs none).
-    """
-    cfg = desc.cfg
-    opt = {"timestep": f"{timestep:.6g}", "gravity": f"0 0 {-gravity:.6g}", **(options or {})}
-    opt_attr = " ".join(f'{k}="{v}"' for k, v in opt.items())
-    children: dict[str | None, list[Link]] = {}
-    for lk in desc.links:
-        children.setdefault(lk.parent, []).append(lk)
-
-    def body_xml(lk: Link, indent: str) -> str:
-        group = lk.side or "torso"
-        ctype, caff = _CONTACT_BITS[group]
-        lines = [f'{indent}<body name="{lk.name}" pos="{_f(lk.pos)}">']
-        if lk.joint is None:
-            lines.append(f'{indent}  <freejoint name="root"/>')
-        else:
-            lo, hi = lk.range_deg
-            lines.append(
-                f'{indent}  <joint name="{lk.joint}" axis="{_f(lk.axis)}" range="{lo:.6g} {hi:.6g}"'
-                f' damping="{lk.damping:.6g}" armature="{lk.armature:.6g}"/>'
-            )
-        inertial = f'pos="{_f(lk.com)}" mass="{lk.mass:.6g}" diaginertia="{_f(lk.inertia)}"'
-        lines.append(f"{indent}  <inertial {inertial}/>")
-        fr = f"{cfg.friction:.6g} 0.005 0.0001"
-        for i, g in enumerate(lk.geoms):
-            shape = f'type="{g.kind}" size="{_f(g.size)}" pos="{_f(g.pos)}"'
-            lines.append(
-                f'{indent}  <geom name="{lk.name}_g{i}" {shape} contype="{ctype}"'
-                f' conaffinity="{caff}" friction="{fr}" condim="3" class="{group}"/>'
-            )
-        if lk.name.endswith("_foot"):
-            sole = f'pos="0 0 {-cfg.ankle_height:.6g}" size="0.01"'
-            lines.append(f'{indent}  <site name="{lk.side}_sole" {sole}/>')
-        if lk.name == TORSO:
-            # Visual only (no mass, no contact): a pelvis block and a head.
-            visual = 'contype="0" conaffinity="0" mass="0" class="torso"'
-            head_z = lk.com[2] + cfg.torso_size[2] / 2 + 0.1
-            pelvis = f"{cfg.torso_size[0] / 2:.6g} {cfg.hip_width / 2 + 0.03:.6g} 0.06"
-            lines.append(f'{indent}  <site name="torso_com" pos="{_f(lk.com)}" size="0.01"/>')
-            pelvis_shape = f'type="box" size="{pelvis}" pos="0 0 0.06"'
-            head_shape = f'type="sphere" size="0.09" pos="0 0 {head_z:.6g}"'
-            lines.append(f'{indent}  <geom name="pelvis" {pelvis_shape} {visual}/>')
-            lines.append(f'{indent}  <geom name="head" {head_shape} {visual}/>')
-        for ch in children.get(lk.name, []):
-            lines.append(body_xml(ch, indent + "  "))
-        lines.append(f"{indent}</body>")
-        return "\n".join(lines)
-
-    actuators = "\n".join(
-        f'    <motor name="{lk.joint}" joint="{lk.joint}" ctrllimited="true"'
-        f' ctrlrange="{-lk.torque_limit:.6g} {lk.torque_limit:.6g}"'
-        f' forcelimited="true" forcerange="{-lk.torque_limit:.6g} {lk.torque_limit:.6g}"/>'
-        for lk in sorted(
-            (x for x in desc.links if x.joint), key=lambda x: joint_names().index(x.joint or "")
-        )
-    )
-    root = next(lk for lk in desc.links if lk.parent is None)
-    fr = f"{cfg.friction:.6g}"
-    floor_xml = (
-        f'    <geom name="{FLOOR}" type="plane" size="20 20 0.1" material="grid" contype="1"'
-        f' conaffinity="1" condim="3" friction="{fr} 0.005 0.0001"/>'
-        if floor
-        else ""
-    )
-    return f"""<mujoco model="{cfg.name}">
-  <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
-  <option {opt_attr}/>
-  <visual>
-    <global offwidth="1280" offheight="960"/>
-    <quality shadowsize="0"/>
-  </visual>
-  <default>
-    <default class="left"><geom rgba="{_RGBA["left"]}"/></default>
-    <default class="right"><geom rgba="{_RGBA["right"]}"/></default>
-    <default class="torso"><geom rgba="{_RGBA["torso"]}"/></default>
-  </default>
-  <asset>
-    <texture name="grid" type="2d" builtin="checker" width="256" height="256"
-             rgb1="0.82 0.82 0.80" rgb2="0.70 0.70 0.68"/>
-    <material name="grid" texture="grid" texrepeat="10 10" reflectance="0"/>
-  </asset>
-  <worldbody>
-    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" castshadow="false"/>
-{floor_xml}
-{body_xml(root, "    ")}
-  </worldbody>
-  <actuator>
-{actuators}
-  </actuator>
-</mujoco>
-"""
-
-
-# Collision filtering for PyBullet (collide when groupA & maskB and groupB & maskA): the same
-# pairs as _CONTACT_BITS gives MuJoCo — legs touch each other and the floor, not themselves.
-URDF_COLLISION_GROUPS = {"floor": (1, 15), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
+# Collision filtering, one table for both simulators: part → (its group bit, the groups it
+# touches). The floor touches everything; each leg touches the floor and the other leg, not
+# itself; the torso only the floor. PyBullet collides a pair when each one's group is in the
+# other's mask; MuJoCo when either one's contype is in the other's conaffinity: with
+# contype = group and conaffinity = mask both give the same pairs.
+COLLISION: dict[str, tuple[int, int]] = {
+    FLOOR: (1, 1 | 2 | 4 | 8),
+    "left": (2, 1 | 4),
+    "right": (4, 1 | 2),
+    TORSO: (8, 1),
+}
+URDF_COLLISION_GROUPS = COLLISION
 
 
 def _urdf_geom(g: Geom) -> str:
@@ -446,7 +339,7 @@ def to_urdf(desc: RobotDescription) -> str:
                 f'    <parent link="{lk.parent}"/><child link="{lk.name}"/>',
                 f'    <origin xyz="{_f(lk.pos)}" rpy="0 0 0"/><axis xyz="{_f(lk.axis)}"/>',
                 f'    <limit lower="{lo:.6g}" upper="{hi:.6g}" effort="{lk.torque_limit:.6g}"'
-                ' velocity="100"/>',
+                f' velocity="{desc.cfg.joint_velocity_limit:.6g}"/>',
                 f'    <dynamics damping="{lk.damping:.6g}" friction="0"/>',
                 "  </joint>",
             ]

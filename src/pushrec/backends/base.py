@@ -12,9 +12,11 @@ dofs may use any convention as long as ``Dynamics`` is consistent within itself.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+from pushrec import robot as rb
 
 N_BASE = 6  # unactuated floating-base dofs at the front of v
 
@@ -124,14 +126,6 @@ class Backend(Protocol):
         """Hold joint torques (clipped to the actuator limits) for ``n`` physics steps."""
         ...
 
-    def applied_torques(self) -> np.ndarray:
-        """(12,) the torques the actuators applied in the last physics step."""
-        ...
-
-    def external_force(self) -> np.ndarray:
-        """(3,) total external force (not gravity or contact) on the robot in the last step."""
-        ...
-
     def warnings(self) -> dict[str, int]:
         """Simulator warnings raised so far, by name (empty when none)."""
         ...
@@ -140,10 +134,70 @@ class Backend(Protocol):
         """Whether the simulator flagged a numerical instability so far (cheap, per tick)."""
         ...
 
-    def render(self, *, width: int, height: int, markers: list[dict[str, object]]) -> np.ndarray:
-        """An RGB frame (height, width, 3) of the robot now, with marker shapes drawn."""
+    def render(
+        self,
+        *,
+        width: int,
+        height: int,
+        markers: list[dict[str, object]],
+        camera: dict[str, Any],
+    ) -> np.ndarray:
+        """An RGB frame (height, width, 3) of the robot now, with marker shapes drawn.
+
+        ``camera``: ``lookat`` (3,), ``distance`` (m), ``azimuth`` and ``elevation`` (deg).
+        """
         ...
 
     def close(self) -> None:
         """Release the simulator."""
         ...
+
+
+class SimulatorClock:
+    """What every backend shares: the physics step counter, torque limits, the push window.
+
+    A backend calls ``super().__init__`` with its robot and timestep, counts its physics steps
+    in ``steps`` and asks :meth:`push_active` at each one.
+
+    Args:
+        robot: the robot description (its actuator limits).
+        timestep: physics step, s.
+    """
+
+    def __init__(self, robot: rb.RobotDescription, timestep: float) -> None:
+        limit = {lk.joint: lk.torque_limit for lk in robot.links if lk.joint}
+        self._limits = np.array([limit[n] for n in rb.joint_names()], dtype=float)
+        self._dt = float(timestep)
+        self.steps = 0
+        self._push: Push | None = None
+        self._push_steps = (0, 0)
+
+    @property
+    def timestep(self) -> float:
+        """Physics step, s."""
+        return self._dt
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self.steps * self._dt
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """(12,) actuator torque limits, N·m, in joint order."""
+        return self._limits.copy()
+
+    def clip(self, torques: np.ndarray) -> np.ndarray:
+        """Torques clipped to the actuator limits."""
+        return np.clip(torques, -self._limits, self._limits)
+
+    def schedule_push(self, push: Push | None) -> None:
+        """Apply ``push`` during [start, start + duration), aligned to physics steps."""
+        self._push = push
+        if push is not None:
+            start = round(push.start / self._dt)
+            self._push_steps = (start, start + round(push.duration / self._dt))
+
+    def push_active(self, step: int) -> bool:
+        """Whether the push acts during physics step number ``step``."""
+        return self._push is not None and self._push_steps[0] <= step < self._push_steps[1]

@@ -20,7 +20,7 @@ class ModelView:
     """Robot quantities of one ``MjModel``/``MjData`` pair, by name.
 
     Args:
-        model: the compiled robot (from :func:`pushrec.robot.to_mjcf`).
+        model: the compiled robot (from :func:`pushrec.mjcf.compile_model`).
         data: its data, with kinematics and velocities up to date when read.
     """
 

@@ -15,13 +15,14 @@ import mujoco
 import numpy as np
 
 from pushrec import robot as rb
-from pushrec.backends.base import Dynamics, Push, RobotState
+from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
 from pushrec.backends.mjmodel import ModelView
+from pushrec.mjcf import compile_model
 
 _WARNING_NAMES = [n for n in mujoco.mjtWarning.__members__ if n != "mjNWARNING"]
 
 
-class MujocoBackend:
+class MujocoBackend(SimulatorClock):
     """One MuJoCo simulation of the robot.
 
     Args:
@@ -47,7 +48,8 @@ class MujocoBackend:
         iterations: int,
         impratio: float,
     ) -> None:
-        xml = rb.to_mjcf(
+        super().__init__(robot, timestep)
+        self.model = compile_model(
             robot,
             timestep=timestep,
             gravity=gravity,
@@ -55,12 +57,10 @@ class MujocoBackend:
                 "integrator": integrator,
                 "cone": cone,
                 "solver": solver,
-                "iterations": str(iterations),
-                "impratio": f"{impratio:.6g}",
+                "iterations": iterations,
+                "impratio": impratio,
             },
         )
-        self.xml = xml
-        self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.view = ModelView(m, self.data)
@@ -77,32 +77,11 @@ class MujocoBackend:
             for n in ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL")
         ]
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self._torque_limits = m.actuator_ctrlrange[:, 1].copy()
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
-        self._push: Push | None = None
-        self._push_steps: tuple[int, int] = (0, 0)
-        self._push_point = np.zeros(3)
-        self._step_count = 0
         self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
         self._other_contact = False
         self._renderer: mujoco.Renderer | None = None
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
-
-    # --- properties -------------------------------------------------------------------------
-    @property
-    def timestep(self) -> float:
-        """Physics step, s."""
-        return float(self.model.opt.timestep)
-
-    @property
-    def time(self) -> float:
-        """Simulated time, s."""
-        return self._step_count * self.timestep
-
-    @property
-    def torque_limits(self) -> np.ndarray:
-        """(12,) actuator torque limits, N·m."""
-        return self._torque_limits.copy()
 
     # --- set-up -----------------------------------------------------------------------------
     def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
@@ -114,7 +93,7 @@ class MujocoBackend:
         self._after_reset(0)
 
     def _after_reset(self, step_count: int) -> None:
-        self._step_count = step_count
+        self.steps = step_count
         self.data.time = step_count * self.timestep
         self._fresh = False
         self.view.reset_rates()
@@ -133,7 +112,7 @@ class MujocoBackend:
         counters = [
             float(x) for i in range(len(_WARNING_NAMES)) for x in (w[i].number, w[i].lastinfo)
         ]
-        return np.concatenate([buf, counters, [float(self._step_count)]])
+        return np.concatenate([buf, counters, [float(self.steps)]])
 
     def restore(self, snap: np.ndarray) -> None:
         """Return to a snapshot taken by :meth:`snapshot`, warning counters included.
@@ -149,16 +128,6 @@ class MujocoBackend:
             self.data.warning[i].lastinfo = round(counters[2 * i + 1])
         self._after_reset(round(snap[-1]))
 
-    def schedule_push(self, push: Push | None) -> None:
-        """Apply ``push`` during [start, start + duration), aligned to physics steps."""
-        self._push = push
-        if push is None:
-            return
-        dt = self.timestep
-        start = round(push.start / dt)
-        self._push_steps = (start, start + round(push.duration / dt))
-        self._push_point = np.asarray(push.point, dtype=float)
-
     # --- stepping ---------------------------------------------------------------------------
     def _ensure_fresh(self) -> None:
         if not self._fresh:
@@ -172,7 +141,7 @@ class MujocoBackend:
             return
         d = self.data
         rot = d.xmat[self._torso].reshape(3, 3)
-        point = d.xpos[self._torso] + rot @ self._push_point
+        point = d.xpos[self._torso] + rot @ np.asarray(self._push.point, dtype=float)
         com = d.xipos[self._torso]
         xfrc[0:3] = self._push.force
         r, f = point - com, self._push.force
@@ -185,10 +154,10 @@ class MujocoBackend:
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         m, d = self.model, self.data
-        np.clip(torques, -self._torque_limits, self._torque_limits, out=d.ctrl)
+        np.clip(torques, -self._limits, self._limits, out=d.ctrl)
         remaining = n
         while remaining > 0:
-            k = self._step_count
+            k = self.steps
             if self._push is not None:
                 s0, s1 = self._push_steps
                 active = s0 <= k < s1
@@ -205,7 +174,7 @@ class MujocoBackend:
                     mujoco.mj_step(m, d, chunk - 1)
             else:
                 mujoco.mj_step(m, d, chunk)
-            self._step_count += chunk
+            self.steps += chunk
             remaining -= chunk
         self._read_contacts()
 
@@ -254,14 +223,6 @@ class MujocoBackend:
         """Mass matrix, bias forces and sole Jacobians at the current state."""
         self._ensure_fresh()
         return self.view.dynamics()
-
-    def applied_torques(self) -> np.ndarray:
-        """Actuator forces of the last physics step, N·m."""
-        return self.data.actuator_force.copy()
-
-    def external_force(self) -> np.ndarray:
-        """Sum of applied Cartesian forces on all bodies in the last step, N."""
-        return self.data.xfrc_applied[:, 0:3].sum(axis=0)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""

@@ -26,8 +26,9 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from pushrec import robot as rb
-from pushrec.backends.base import Dynamics, Push, RobotState
+from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
 from pushrec.backends.mjmodel import Contacts, ModelView
+from pushrec.mjcf import compile_model
 
 
 def _quat_wxyz(xyzw: Any) -> np.ndarray:
@@ -39,7 +40,7 @@ def _rot(xyzw: Any) -> np.ndarray:
     return np.array(pybullet.getMatrixFromQuaternion(xyzw)).reshape(3, 3)
 
 
-class PybulletBackend:
+class PybulletBackend(SimulatorClock):
     """One PyBullet simulation of the robot.
 
     Args:
@@ -61,8 +62,8 @@ class PybulletBackend:
         erp: float,
         restitution: float,
     ) -> None:
+        super().__init__(robot, timestep)
         self.desc = robot
-        self._dt = timestep
         c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self.client = c
         c.setGravity(0.0, 0.0, -gravity)
@@ -87,7 +88,7 @@ class PybulletBackend:
         by_name = {
             c.getJointInfo(self.body, j)[1].decode(): j for j in range(c.getNumJoints(self.body))
         }
-        self._joints = [by_name[n] for n in names]
+        self.joints = [by_name[n] for n in names]  # PyBullet joint indices, joint order
         link_names = {
             c.getJointInfo(self.body, j)[12].decode(): j for j in range(c.getNumJoints(self.body))
         }
@@ -108,43 +109,16 @@ class PybulletBackend:
                 jointDamping=lk.damping if lk.joint else 0.0,
             )
         c.setJointMotorControlArray(
-            self.body, self._joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self._joints)
+            self.body, self.joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self.joints)
         )
-        self._limits = np.array([robot.link(n).torque_limit for n in self._link_names_of(names)])
         self._torso_com = np.asarray(robot.link(rb.TORSO).com, dtype=float)
         # The controllers' model: the same description, compiled by MuJoCo, never stepped.
-        xml = rb.to_mjcf(robot, timestep=timestep, gravity=gravity, floor=False)
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model = compile_model(robot, timestep=timestep, gravity=gravity, floor=False)
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.model.dof_armature[:] = 0.0  # URDF has no rotor inertia: the model matches the plant
         self.data = mujoco.MjData(self.model)
         self.view = ModelView(self.model, self.data)
-        self._steps = 0
-        self._push: Push | None = None
-        self._push_steps = (0, 0)
-        self._applied = np.zeros(12)
-        self._last_external = np.zeros(3)
         self._synced_at = -1
-
-    def _link_names_of(self, joints: list[str]) -> list[str]:
-        by_joint = {lk.joint: lk.name for lk in self.desc.links if lk.joint}
-        return [by_joint[j] for j in joints]
-
-    # --- properties -------------------------------------------------------------------------
-    @property
-    def timestep(self) -> float:
-        """Physics step, s."""
-        return self._dt
-
-    @property
-    def time(self) -> float:
-        """Simulated time, s."""
-        return self._steps * self._dt
-
-    @property
-    def torque_limits(self) -> np.ndarray:
-        """(12,) joint torque limits, N·m."""
-        return self._limits.copy()
 
     # --- set-up -----------------------------------------------------------------------------
     def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
@@ -155,12 +129,12 @@ class PybulletBackend:
         com = np.asarray(base_pos) + _rot(xyzw) @ self._torso_com
         c.resetBasePositionAndOrientation(self.body, com.tolist(), xyzw)
         c.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
-        for j, angle in zip(self._joints, q, strict=True):
+        for j, angle in zip(self.joints, q, strict=True):
             c.resetJointState(self.body, j, float(angle), 0.0)
         self._after_reset(0)
 
     def _after_reset(self, steps: int) -> None:
-        self._steps = steps
+        self.steps = steps
         self._period_contacts, self._period_other = self._contacts()
         self._push = None
         self.view.reset_rates()
@@ -169,32 +143,23 @@ class PybulletBackend:
     def snapshot(self) -> np.ndarray:
         """A saved PyBullet world state (its id) and the step counter."""
         sid = self.client.saveState()
-        return np.array([float(sid), float(self._steps)])
+        return np.array([float(sid), float(self.steps)])
 
     def restore(self, snap: np.ndarray) -> None:
         """Return to a snapshot taken by :meth:`snapshot`."""
         self.client.restoreState(stateId=int(snap[0]))
         self._after_reset(round(snap[1]))
 
-    def schedule_push(self, push: Push | None) -> None:
-        """Apply ``push`` during [start, start + duration), re-sent every physics step."""
-        self._push = push
-        if push is not None:
-            start = round(push.start / self._dt)
-            self._push_steps = (start, start + round(push.duration / self._dt))
-
     # --- stepping ---------------------------------------------------------------------------
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         c, body = self.client, self.body
-        tau = np.clip(torques, -self._limits, self._limits)
-        forces = tau.tolist()
+        forces = self.clip(torques).tolist()
         sums = {side: [0.0, np.zeros(3)] for side in rb.SIDES}
         other = False
         for _ in range(n):
-            c.setJointMotorControlArray(body, self._joints, pybullet.TORQUE_CONTROL, forces=forces)
-            self._last_external = np.zeros(3)
-            if self._push is not None and self._push_steps[0] <= self._steps < self._push_steps[1]:
+            c.setJointMotorControlArray(body, self.joints, pybullet.TORQUE_CONTROL, forces=forces)
+            if self._push is not None and self.push_active(self.steps):
                 pos, orn = c.getBasePositionAndOrientation(body)
                 rot = _rot(orn)
                 origin = np.asarray(pos) - rot @ self._torso_com
@@ -202,9 +167,8 @@ class PybulletBackend:
                 c.applyExternalForce(
                     body, -1, self._push.force.tolist(), point.tolist(), pybullet.WORLD_FRAME
                 )
-                self._last_external = np.asarray(self._push.force, dtype=float)
             c.stepSimulation()
-            self._steps += 1
+            self.steps += 1
             step_contacts, step_other = self._contacts()
             other = other or step_other
             for side, (fn, cop) in step_contacts.items():
@@ -216,12 +180,11 @@ class PybulletBackend:
             side: (f / n, m / f if f > 1e-9 else np.zeros(3)) for side, (f, m) in sums.items()
         }
         self._period_other = other
-        self._applied = tau
 
     # --- reading ----------------------------------------------------------------------------
     def _sync(self) -> None:
         """Copy PyBullet's state into the dynamics model (URDF frames, MuJoCo coordinates)."""
-        if self._synced_at == self._steps:
+        if self._synced_at == self.steps:
             return
         c, body, d = self.client, self.body, self.data
         pos, orn = c.getBasePositionAndOrientation(body)
@@ -231,7 +194,7 @@ class PybulletBackend:
         origin = np.asarray(pos) - offset
         w = np.asarray(ang)
         v_origin = np.asarray(lin) - np.cross(w, offset)
-        js = c.getJointStates(body, self._joints)
+        js = c.getJointStates(body, self.joints)
         d.qpos[0:3] = origin
         d.qpos[3:7] = _quat_wxyz(orn)
         d.qpos[self.view.qadr] = [s[0] for s in js]
@@ -239,7 +202,7 @@ class PybulletBackend:
         d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
         d.qvel[6:] = [s[1] for s in js]
         mujoco.mj_forward(self.model, d)
-        self._synced_at = self._steps
+        self._synced_at = self.steps
 
     def _contacts(self) -> tuple[Contacts, bool]:
         totals = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
@@ -265,14 +228,6 @@ class PybulletBackend:
         """Equations of motion at PyBullet's current state (the MuJoCo-compiled model)."""
         self._sync()
         return self.view.dynamics()
-
-    def applied_torques(self) -> np.ndarray:
-        """The joint torques sent in the last physics step, N·m."""
-        return self._applied.copy()
-
-    def external_force(self) -> np.ndarray:
-        """The push force applied in the last physics step, N."""
-        return self._last_external.copy()
 
     def warnings(self) -> dict[str, int]:
         """PyBullet raises no warnings of its own; a non-finite state shows as instability."""
