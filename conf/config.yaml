@@ -13,6 +13,7 @@ defaults:
 
 record: false            # write the trial's time series (timeseries.csv)
 render: false            # write a film strip (filmstrip.png)
+objective: null          # summary key the run returns to a sweeper (Optuna), e.g. test.learned.stopped
 
 trial:
   com_height: 0.92       # m, initial CoM height above the support sole

@@ -390,6 +390,7 @@ class Config:
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
     record: bool = MISSING
     render: bool = MISSING
+    objective: Optional[str] = MISSING  # noqa: UP045 - summary key returned to a sweeper
     trial: TrialConfig = field(default_factory=TrialConfig)
     stopped: StoppedConfig = field(default_factory=StoppedConfig)
     measures: MeasuresConfig = field(default_factory=MeasuresConfig)

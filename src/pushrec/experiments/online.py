@@ -24,6 +24,7 @@ from pushrec.learners.base import build, fingerprint
 from pushrec.parallel import Sweep, map_trials, run_batch
 from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
 from pushrec.summary import write_summary
+from pushrec.tracking import History
 from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
 
 
@@ -94,8 +95,16 @@ def _learning_phase(
     return results, shots, simulated, reused
 
 
-def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
-    """Run the three phases; write summary.json, the per-trial table, the memory, Figs. 5–6."""
+def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> dict[str, Any]:
+    """Run the three phases; write summary.json, the per-trial table, the memory, Figs. 5–6.
+
+    Args:
+        cfg: the composed config.
+        out_dir: the run directory.
+        history: if given, receives the learning curve over all trials (step = trial index):
+            ``online.success`` (1 stopped, 0 not) and ``online.success_running`` (Fig. 5's
+            running average).
+    """
     t_start = time.time()
     proto = to_schema(cfg.push, OnlineProtocolConfig)
     phases = cfg.online.phases
@@ -152,7 +161,15 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         cfg, pre, learn_results, l_sim, l_reused, post, learner, time.time() - t_start
     )
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
+    every = pre.results + learn_results + post.results
     write_summary(out_dir, summary)
+    if history is not None:
+        success = np.array([r.outcome == "stopped" for r in every], dtype=float)
+        history.add("online.success", success)
+        history.add(
+            "online.success_running",
+            plots.running_average(success, int(cfg.online.running_window)),
+        )
     print(
         f"learner={summary['learner']} success: pre {summary['pre.success_rate']:.3f}, "
         f"post {summary['post.success_rate']:.3f}; learning failures {summary['learning.falls']}"
