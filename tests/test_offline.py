@@ -145,7 +145,8 @@ def test_multirun_over_learners_tracks_one_run_each(
         for key in ("test.learned.stopped", "test.lipm.stopped", "test.mcnemar_p", "train.trials"):
             assert key in r.data.metrics, key
         names = {a.path for a in client.list_artifacts(r.info.run_id)}
-        assert set(FIGURES) <= names
+        figures = {a.path for a in client.list_artifacts(r.info.run_id, "figures")}
+        assert {f"figures/{f}" for f in FIGURES} <= figures
         assert {"summary.json", "learner.pkl", "train.csv", "test.csv"} <= names
 
 

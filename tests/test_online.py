@@ -53,7 +53,8 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     exp = client.get_experiment_by_name("pushrec-online_smoke")
     run = client.search_runs([exp.experiment_id])[0]
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
-    assert {"fig5_learning_curve.png", "fig6_memory.png", "learner.pkl"} <= names
+    names |= {a.path for a in client.list_artifacts(run.info.run_id, "figures")}
+    assert {"figures/fig5_learning_curve.png", "figures/fig6_memory.png", "learner.pkl"} <= names
     assert run.data.metrics["post.trials"] == 20
 
     again = run_dir(

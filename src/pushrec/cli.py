@@ -139,6 +139,7 @@ def _app(cfg: DictConfig) -> float | None:
             overrides=overrides,
             sweep=sweep_overrides(sys.argv[1:]) if multirun else [],
             command=command,
+            launched_by=launched_by,
             choices=OmegaConf.to_container(hc.runtime.choices),  # type: ignore[arg-type]
         ) as record:
             extra = {"history": record.history} if _takes_history(experiment) else {}

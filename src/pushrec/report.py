@@ -114,9 +114,7 @@ def summary_rows(summary: Mapping[str, Any]) -> list[tuple[str, str, str, str]]:
         if number.of:
             theirs = f"{theirs}/{_number(paper[number.of].value)}"
         rows.append((key, number.label, mine, ("≈ " if number.approx else "") + theirs))
-    for key, value in flat.items():
-        if key not in paper:
-            rows.append((key, "", _number(value), ""))
+    rows += [(k, "", _number(v), "") for k, v in flat.items() if k not in paper]
     return rows
 
 
@@ -147,12 +145,16 @@ def render(
     head = "<tr><th>key</th><th>what</th><th>this run</th>" + (
         "<th>paper</th></tr>" if has_paper else "</tr>"
     )
-    body = "".join(
-        f"<tr><td><code>{e(k)}</code></td><td>{e(w)}</td><td class=n>{e(v)}</td>"
-        + (f"<td class=n>{e(p)}</td>" if has_paper else "")
-        + "</tr>"
-        for k, w, v, p in rows
-    )
+    cells = []
+    for i, (k, w, v, p) in enumerate(rows):
+        if has_paper and not p and (i == 0 or rows[i - 1][3]):
+            cells.append('<tr><th colspan="4">the other numbers of the summary</th></tr>')
+        cells.append(
+            f"<tr><td><code>{e(k)}</code></td><td>{e(w)}</td><td class=n>{e(v)}</td>"
+            + (f"<td class=n>{e(p)}</td>" if has_paper else "")
+            + "</tr>"
+        )
+    body = "".join(cells)
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',

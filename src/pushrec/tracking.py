@@ -103,8 +103,14 @@ def _uri(uri: str) -> str:
 
 
 def _short(value: str) -> str:
-    """A value for a run name: a path by its file name."""
-    return Path(value).name if "/" in value else value
+    """A value for a run name: a path by its file name, a long decimal to 4 digits."""
+    if "/" in value:
+        return Path(value).name
+    try:
+        number = float(value)
+    except ValueError:
+        return value
+    return f"{number:.4g}" if "." in value and len(value) > 6 else value
 
 
 def run_name(cfg: DictConfig, overrides: Sequence[str]) -> str:
@@ -177,6 +183,7 @@ def run_tags(
     overrides: Sequence[str] = (),
     sweep: Sequence[str] = (),
     command: str = "",
+    launched_by: str | None = None,
     choices: Mapping[str, Any] | None = None,
 ) -> dict[str, str]:
     """The tags of a run: what it ran, with which code, from which command.
@@ -187,6 +194,7 @@ def run_tags(
         overrides: the job's overrides.
         sweep: the multirun's sweep overrides (``learner=gp,knn``), empty for a single run.
         command: the command line that reproduces this run.
+        launched_by: the multirun command this run is one job of.
         choices: Hydra's config-group choices (``hydra.runtime.choices``).
     """
     choices = choices or {}
@@ -214,8 +222,12 @@ def run_tags(
     else:
         tags["mlflow.source.git.commit"], dirty = git[0], git[1]
         tags["git_dirty"] = str(dirty).lower()
+    if launched_by:
+        tags["multirun"] = launched_by
     if sweep:
-        tags["multirun"] = " ".join(sweep)
+        tags["sweep"] = " ".join(sweep)
+    if cfg.get("objective"):
+        tags["objective"] = str(cfg.objective)
     return {k: v[:MAX_TAG] for k, v in tags.items()}
 
 
@@ -249,8 +261,9 @@ class Tracker:
         self.client = MlflowClient(tracking_uri=self.uri)
         try:
             exp_id = self._experiment(experiment, artifact_root)
+            self.experiment_id = exp_id
         except Exception as exc:  # any failure of the first contact: say where, and the way out
-            reason = " ".join(str(exc).split())[:300]
+            reason = " ".join(str(exc).split())[:160]
             raise TrackingUnavailable(
                 f"MLflow tracking at {self.uri} did not answer ({type(exc).__name__}: {reason}); "
                 "start it or point tracking.uri elsewhere, or run without tracking: tracking=none"
@@ -335,6 +348,7 @@ def tracked(
     overrides: Sequence[str] = (),
     sweep: Sequence[str] = (),
     command: str = "",
+    launched_by: str | None = None,
     choices: Mapping[str, Any] | None = None,
 ) -> Iterator[Record]:
     """Track one experiment run; the caller fills the yielded record's summary and history.
@@ -358,7 +372,13 @@ def tracked(
         experiment=str(tc.experiment),
         run_name=run_name(cfg, overrides),
         tags=run_tags(
-            cfg, resolved, overrides=overrides, sweep=sweep, command=command, choices=choices
+            cfg,
+            resolved,
+            overrides=overrides,
+            sweep=sweep,
+            command=command,
+            launched_by=launched_by,
+            choices=choices,
         ),
     )
     log.info("MLflow run %s in %s", tracker.run_id, tracker.uri)
@@ -377,3 +397,24 @@ def tracked(
     if out_dir.is_dir():
         tracker.log_artifacts(out_dir)
     tracker.end("FINISHED")
+    log.info(
+        "MLflow: %s; its runs: %s",
+        ui_command(tracker.uri),
+        runs_page(
+            tracker.experiment_id, *([tracker.uri] if tracker.uri.startswith("http") else [])
+        ),
+    )
+
+
+def ui_command(uri: str) -> str:
+    """The command that serves the UI of a store (the URI itself for a server)."""
+    return f"mlflow ui --backend-store-uri {uri}" if uri.startswith("sqlite:") else uri
+
+
+def runs_page(experiment_id: str, base: str = "http://127.0.0.1:5000") -> str:
+    """The UI's page of an experiment's runs, in its model-training view.
+
+    MLflow 3.18's UI picks its view (GenAI or model training) from its own switch in the
+    sidebar or this ``workflowType`` parameter, not from the experiment's kind tag.
+    """
+    return f"{base}/#/experiments/{experiment_id}/runs?workflowType=machine_learning"
