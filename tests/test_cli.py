@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.slow
+from pushrec.cli import objective_value, sweep_overrides
 
 KEYS = (
     "outcome",
@@ -33,6 +33,7 @@ def run_cli(tmp_path: Path, *overrides: str) -> tuple[Path, list[str]]:
     return out, lines
 
 
+@pytest.mark.slow
 def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path) -> None:
     out, lines = run_cli(
         tmp_path, "experiment=trial", "push.force=350", "push.angle_deg=90", "record=true"
@@ -51,6 +52,7 @@ def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path)
         assert col in header
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
 def test_undisturbed_trial_and_film_strip(tmp_path: Path, backend: str) -> None:
     out, _ = run_cli(
@@ -73,6 +75,7 @@ def test_undisturbed_trial_and_film_strip(tmp_path: Path, backend: str) -> None:
     assert img[..., :3].std() > 0.05  # a picture, not a blank canvas
 
 
+@pytest.mark.slow
 def test_capture_region_experiment_writes_its_figure(tmp_path: Path) -> None:
     out, _ = run_cli(
         tmp_path, "experiment=grid", "push.force=350", "grid.n=3", f"cache.dir={tmp_path}/cache"
@@ -82,3 +85,69 @@ def test_capture_region_experiment_writes_its_figure(tmp_path: Path) -> None:
     assert summary["capture_points"] == summary["outcomes.stopped"]
     assert (out / "fig2_capture_grid.png").stat().st_size > 10_000
     assert (out / "grid.csv").read_text().count("\n") == 10
+
+
+# --- before any trial: the command line is checked by Hydra's own parser and composition ----
+
+
+def pushrec_fails(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    proc = subprocess.run(
+        [sys.executable, "-m", "pushrec.cli", *args, f"cache.dir={tmp_path}/cache"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert not (tmp_path / "cache").exists()  # nothing ran
+    assert "Traceback" not in proc.stderr
+    return proc
+
+
+@pytest.mark.parametrize(
+    ("args", "said"),
+    [
+        (["push.forse=3"], ["'push.forse'", "Allowed keys in 'push'", "Did you mean 'push.force'"]),
+        (["learner=cubik"], ["learner/cubik", "'cubic'", "Did you mean 'learner=cubic'"]),
+        (["trial.duration=abc"], ["bad value for 'trial.duration'", "abc"]),
+        (["-m", "learner=cubic,cubik"], ["learner/cubik", "Did you mean 'learner=cubic'"]),
+        (["-m", "push.forse=1,2"], ["'push.forse'", "Did you mean 'push.force'"]),
+        (["push.force=[1"], ["push.force=[1"]),  # the override grammar itself
+    ],
+)
+def test_a_bad_command_line_fails_with_one_clear_line(
+    tmp_path: Path, args: list[str], said: list[str]
+) -> None:
+    proc = pushrec_fails(tmp_path, *args, f"hydra.run.dir={tmp_path}/run")
+    ours = [line for line in proc.stderr.splitlines() if line.startswith("pushrec:")]
+    assert len(ours) == 1, proc.stderr
+    for text in said:
+        assert text in proc.stderr, (text, proc.stderr)
+
+
+def test_an_optuna_study_without_an_objective_fails_before_any_trial(tmp_path: Path) -> None:
+    proc = pushrec_fails(
+        tmp_path,
+        "-m",
+        "hydra/sweeper=gain_study",
+        "experiment=offline_smoke",
+        "tracking=none",
+        f"hydra.sweep.dir={tmp_path}/study",
+    )
+    assert "objective=" in proc.stderr
+
+
+def test_sweep_overrides_are_read_by_hydras_parser() -> None:
+    args = ["-m", "experiment=offline", "learner=gp,knn", "push.seed=range(0,3)", "+x=[1,2]"]
+    assert sweep_overrides(args) == ["learner=gp,knn", "push.seed=range(0,3)"]
+    assert sweep_overrides(["push.force=[1"]) == []  # not parsable: Hydra reports it
+
+
+def test_the_objective_is_a_number_of_the_summary() -> None:
+    summary = {"test.learned.stopped": 4, "learner": "gp", "push": {"force": 350.0}}
+    assert objective_value(summary, "test.learned.stopped") == 4.0
+    assert objective_value(summary, "push.force") == 350.0
+    assert objective_value(summary, None) is None
+    with pytest.raises(SystemExit) as exc:
+        objective_value(summary, "learner")
+    assert exc.value.code == 2

@@ -57,7 +57,8 @@ def config_problem(exc: BaseException) -> str | None:
         hint = f" Did you mean '{group}={near[0]}'?" if near else ""
         return f"no config '{missing}'. Available options in '{group}': {list(options)}.{hint}"
     if isinstance(exc, OverrideParseException):
-        return str(exc)
+        what = str(exc.message).splitlines()[0]
+        return f"cannot parse the override '{exc.override}': {what} (Hydra's override grammar)"
     if not isinstance(exc, ConfigCompositionException):
         return None
     cause = exc.__cause__
