@@ -416,10 +416,11 @@ def test_a_gain_study_is_one_command_and_every_trial_an_mlflow_run(
 
 
 def _start_server(db: Path, port: int, log: Path) -> subprocess.Popen:
-    mlflow = Path(sys.executable).with_name("mlflow")
     return subprocess.Popen(
         [
-            str(mlflow),
+            sys.executable,
+            "-m",
+            "mlflow",
             "server",
             "--backend-store-uri",
             f"sqlite:///{db}",
@@ -485,7 +486,7 @@ def test_the_runs_table_in_a_browser_shows_both_run_names(
                 chromium,
                 *CHROMIUM_FLAGS,
                 f"--user-data-dir={tmp_path / 'profile'}",
-                "--virtual-time-budget=30000",
+                "--virtual-time-budget=30000",  # ms of page time for the UI's API calls to land
                 "--dump-dom",
                 page,
             ],

@@ -90,6 +90,8 @@ def _number(value: Any, *, percent: bool = False) -> str:
         if not math.isfinite(value):
             return "n/a"
         return f"{100 * value:.1f} %" if percent else f"{value:.4g}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_number(v) for v in value) + "]"
     return str(value)
 
 
@@ -114,7 +116,11 @@ def summary_rows(summary: Mapping[str, Any]) -> list[tuple[str, str, str, str]]:
         if number.of:
             theirs = f"{theirs}/{_number(paper[number.of].value)}"
         rows.append((key, number.label, mine, ("≈ " if number.approx else "") + theirs))
-    rows += [(k, "", _number(v), "") for k, v in flat.items() if k not in paper]
+    rows += [
+        (k, "", _number(v, percent=k.endswith("success_rate")), "")
+        for k, v in flat.items()
+        if k not in paper
+    ]
     return rows
 
 
@@ -142,17 +148,21 @@ def render(
     e = html.escape
     rows = summary_rows(summary)
     has_paper = any(r[3] for r in rows)
-    head = "<tr><th>key</th><th>what</th><th>this run</th>" + (
-        "<th>paper</th></tr>" if has_paper else "</tr>"
+    head = (
+        "<tr><th>key</th><th>what</th><th>this run</th><th>paper</th></tr>"
+        if has_paper
+        else "<tr><th>key</th><th>this run</th></tr>"
     )
     cells = []
     for i, (k, w, v, p) in enumerate(rows):
-        if has_paper and not p and (i == 0 or rows[i - 1][3]):
+        if not has_paper:
+            cells.append(f"<tr><td><code>{e(k)}</code></td><td class=n>{e(v)}</td></tr>")
+            continue
+        if not p and (i == 0 or rows[i - 1][3]):
             cells.append('<tr><th colspan="4">the other numbers of the summary</th></tr>')
         cells.append(
             f"<tr><td><code>{e(k)}</code></td><td>{e(w)}</td><td class=n>{e(v)}</td>"
-            + (f"<td class=n>{e(p)}</td>" if has_paper else "")
-            + "</tr>"
+            f"<td class=n>{e(p)}</td></tr>"
         )
     body = "".join(cells)
     parts = [
