@@ -60,7 +60,7 @@ def test_second_learner_reuses_the_training_sweep(tmp_path: Path) -> None:
     trial = pushrec(
         "experiment=trial",
         "learner=cubic",
-        f"learner.load={tmp_path}/a/learner.pkl",
+        f"learner.load={tmp_path}/a/learner.json",
         "push.force=350",
         "tracking=none",
         f"hydra.run.dir={tmp_path}/c",
@@ -146,7 +146,7 @@ def test_multirun_over_learners_tracks_one_run_each(
             assert key in r.data.metrics, key
         names = {a.path for a in client.list_artifacts(r.info.run_id)}
         assert set(FIGURES) <= names
-        assert {"summary.json", "learner.pkl", "train.csv", "test.csv"} <= names
+        assert {"summary.json", "learner.json", "train.csv", "test.csv"} <= names
 
 
 def test_a_failed_experiment_ends_failed_in_mlflow(

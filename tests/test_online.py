@@ -53,13 +53,13 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     exp = client.get_experiment_by_name("pushrec-online_smoke")
     run = client.search_runs([exp.experiment_id])[0]
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
-    assert {"fig5_learning_curve.png", "fig6_memory.png", "learner.pkl"} <= names
+    assert {"fig5_learning_curve.png", "fig6_memory.png", "learner.npz"} <= names
     assert run.data.metrics["post.trials"] == 20
 
     again = run_dir(
         pushrec(
             "experiment=online_smoke",
-            f"learner.load={first}/learner.pkl",
+            f"learner.load={first}/learner.npz",
             "online.phases.learn=0",
             "cache.enabled=false",
             "tracking=none",

@@ -22,7 +22,16 @@ from omegaconf import DictConfig, OmegaConf
 from pushrec import evaluation as ev
 from pushrec import plots
 from pushrec.config import CONF_DIR, OfflineProtocolConfig, to_schema
-from pushrec.learners.base import OffsetSample, build, fingerprint
+from pushrec.learners.base import (
+    NoOffset,
+    OfflineLearner,
+    OffsetSample,
+    build,
+    fingerprint,
+    require,
+    save_learner,
+)
+from pushrec.learners.cubic import CubicOffset
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
 from pushrec.store import TrialStore, open_store
@@ -112,13 +121,17 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
-        tr = train(cfg, proto, store)
         learner = build(cfg.learner)
         if learner is None:
             raise ValueError("experiment=offline needs a learner (learner=none is pure LIPM)")
-        if hasattr(learner, "fit") and not cfg.learner.get("load"):
-            learner.fit(tr["samples"])
-        learner.save(out_dir / "learner.pkl")
+        to_fit = None  # a loaded learner, or pure LIPM, is tested as it is
+        if not cfg.learner.get("load") and not isinstance(learner, NoOffset):
+            need = "experiment=offline without learner.load=PATH"
+            to_fit = require(learner, OfflineLearner, name=str(cfg.learner.name), needed_by=need)
+        tr = train(cfg, proto, store)
+        if to_fit is not None:
+            to_fit.fit(tr["samples"])
+        save_learner(learner, out_dir)
         test_pushes = _pushes(proto, "test")
         lkey = fingerprint(learner)
         tcfg = test_config(cfg)
@@ -288,7 +301,7 @@ def _figures(
     offs = np.array([s.offset for s in samples]).reshape(-1, 2)
     pred = np.array([learner.offset(s.decision) for s in samples]).reshape(-1, 2)
     curves = None
-    if hasattr(learner, "curves") and len(samples):
+    if isinstance(learner, CubicOffset) and len(samples):
         grid = np.linspace(-180, 180, 361)
         mag, ang = learner.curves(grid)
         curves = (grid, mag, ang)
@@ -297,7 +310,7 @@ def _figures(
         offs,
         predicted=pred,
         curves=curves,
-        outliers=getattr(learner, "outliers", None),
+        outliers=learner.outliers if isinstance(learner, CubicOffset) else None,
         title=f"capture-region centroids, {len(samples)} training pushes; {type(learner).__name__}",
         path=out_dir / "fig3_offset_fit.png",
     )

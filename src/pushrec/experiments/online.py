@@ -20,7 +20,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
-from pushrec.learners.base import build, fingerprint
+from pushrec.learners.base import OnlineLearner, build, fingerprint, require, save_learner
+from pushrec.learners.rbf import RbfMemory
 from pushrec.parallel import Sweep, map_trials, run_batch
 from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
 from pushrec.summary import write_summary
@@ -86,7 +87,7 @@ def _learning_phase(
             learner.update(r)
             results.append(r)
             falls += r.outcome != "stopped"
-            if i in snapshots and hasattr(learner, "weights"):
+            if i in snapshots and isinstance(learner, RbfMemory):
                 shots[i] = np.array(learner.weights, copy=True)
             bar.set_postfix(failures=falls)
     finally:
@@ -100,11 +101,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     proto = to_schema(cfg.push, OnlineProtocolConfig)
     phases = cfg.online.phases
     pushes = streams(proto, phases)
-    learner = build(cfg.learner)
-    if learner is None or not hasattr(learner, "update"):
-        raise ValueError(
-            f"experiment=online needs a learner with update(); learner={cfg.learner.name} has none"
-        )
+    name = str(cfg.learner.name)
+    learner = require(build(cfg.learner), OnlineLearner, name=name, needed_by="experiment=online")
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     par = cfg.parallel
@@ -147,7 +145,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     finally:
         if store is not None:
             store.close()
-    learner.save(out_dir / "learner.pkl")
+    save_learner(learner, out_dir)
     summary = _summary(
         cfg, pre, learn_results, l_sim, l_reused, post, learner, time.time() - t_start
     )
@@ -203,7 +201,7 @@ def _summary(
         "post.reused": post.reused,
         "wall_time_s": wall,
     }
-    if hasattr(learner, "network"):
+    if isinstance(learner, RbfMemory):
         every = pre.results + learn + post.results
         idx = [learner.network(r.decision.com_distance) for r in every if r.decision is not None]
         out["queries_per_network"] = np.bincount(idx, minlength=learner.networks).tolist()
@@ -246,7 +244,7 @@ def _outputs(
         title=f"on-line learning, {cfg.learner.name}",
         path=out_dir / "fig5_learning_curve.png",
     )
-    if shots and hasattr(learner, "centres"):
+    if shots and isinstance(learner, RbfMemory):
         plots.memory_figure(
             learner,
             shots,

@@ -14,15 +14,20 @@ Offset magnitude and angle as curves of the CoM velocity angle at the decision e
   absolute residual) and at most ``max_outlier_fraction`` of the points are dropped; the dropped
   points are kept (``outliers``) and drawn in Fig. 3.
 - A piece with fewer points than its degree + 1 gets the highest degree it supports.
+
+Saved as JSON (``learner.json``): the fitted coefficients, the circular mean of ψ, the samples
+and their outlier masks; every float round-trips exactly.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
-from pushrec.learners.base import OffsetSample, PickleState
+from pushrec.learners import files
+from pushrec.learners.base import OfflineLearner, OffsetSample
 from pushrec.step_location import DecisionState
 
 
@@ -54,7 +59,7 @@ def robust_polyfit(
         keep[worst] = False
 
 
-class CubicOffset(PickleState):
+class CubicOffset(OfflineLearner):
     """Offset = magnitude(θ) at angle θ + ψ(θ), θ the CoM velocity angle at the decision.
 
     Args:
@@ -65,6 +70,8 @@ class CubicOffset(PickleState):
             outlier.
         max_outlier_fraction: at most this fraction of the points is dropped per fit.
     """
+
+    file_suffix = "json"
 
     def __init__(
         self,
@@ -129,3 +136,39 @@ class CubicOffset(PickleState):
         mag, ang = self.curves(np.array([decision.com_velocity_angle]))
         a = np.radians(ang[0])
         return mag[0] * np.array([np.cos(a), np.sin(a)])
+
+    def save(self, path: Path) -> None:
+        """Write the fit (coefficients, ψ centre, samples, outlier masks) as JSON."""
+        state = {
+            "magnitude": self.magnitude,
+            "negative": self.negative,
+            "positive": self.positive,
+            "psi_centre": self.psi_centre,
+            "samples": self.samples,
+            "outliers": self.outliers,
+            "fitted": self.fitted,
+        }
+        files.write_json(path, type(self), state)
+
+    def load(self, path: Path) -> None:
+        """Read a fit written by :meth:`save` (the fit settings stay as configured)."""
+        state = files.read_json(path, type(self))
+        try:
+            coef = {
+                k: np.asarray(state[k], dtype=float) for k in ("magnitude", "negative", "positive")
+            }
+            if any(c.ndim != 1 or len(c) == 0 for c in coef.values()):
+                raise ValueError("a coefficient vector is empty or not a vector")
+            theta, mag, ang = (np.asarray(a, dtype=float) for a in state["samples"])
+            outliers = {str(k): np.asarray(v, dtype=bool) for k, v in state["outliers"].items()}
+            psi_centre, fitted = float(state["psi_centre"]), bool(state["fitted"])
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise files.error(path, type(self), f"its state is incomplete ({exc!r})") from None
+        self.magnitude, self.negative, self.positive = (
+            coef["magnitude"],
+            coef["negative"],
+            coef["positive"],
+        )
+        self.psi_centre, self.fitted = psi_centre, fitted
+        self.samples = (theta, mag, ang)
+        self.outliers = outliers

@@ -11,19 +11,26 @@
   prediction there moves by exactly ``ΔV · Σ G_i² / Σ G_i``. ΔV comes from
   :func:`pushrec.learners.online.correction` (no update after a success).
 - Inputs far outside the grid see Gaussians that are all ~0: the offset stays bounded and finite.
+
+Saved as NPZ (``learner.npz``): the weights, the centres, the bin width, the radius and the
+update count. A file loads only into a memory of the same structure (networks, centres, bin
+width, radius); the learning gain and the cap stay as configured.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
-from pushrec.learners.base import PickleState
+from pushrec.learners import files
+from pushrec.learners.base import OnlineLearner
 from pushrec.learners.online import correction
 from pushrec.step_location import DecisionState
 from pushrec.trial import TrialResult
 
 
-class RbfMemory(PickleState):
+class RbfMemory(OnlineLearner):
     """Bank of RBF networks mapping the relative LIPM capture point to an offset.
 
     Args:
@@ -35,6 +42,8 @@ class RbfMemory(PickleState):
         learning_gain: K of Eq. 4.
         max_correction: cap on |ΔV| per update, m (None: the paper's unbounded rule).
     """
+
+    file_suffix = "npz"
 
     def __init__(
         self,
@@ -93,3 +102,42 @@ class RbfMemory(PickleState):
             return None
         self.apply(result.decision.lipm_point_rel, result.decision.com_distance, dv)
         return dv
+
+    def save(self, path: Path) -> None:
+        """Write the memory as NPZ (weights, centres, bin width, radius, update count)."""
+        files.write_npz(
+            path,
+            type(self),
+            {
+                "weights": self.weights,
+                "centres": self.centres,
+                "bin_width": np.array(self.bin_width),
+                "radius": np.array(self.radius),
+                "updates": np.array(self.updates),
+            },
+        )
+
+    def load(self, path: Path) -> None:
+        """Read a memory written by :meth:`save`; its structure must be the configured one."""
+        names = ("weights", "centres", "bin_width", "radius", "updates")
+        data = files.read_npz(path, type(self), names)
+        w, c = data["weights"], data["centres"]
+        same = (
+            w.shape == self.weights.shape
+            and w.dtype == self.weights.dtype
+            and c.shape == self.centres.shape
+            and bool(np.array_equal(c, self.centres))
+            and float(data["bin_width"]) == self.bin_width
+            and float(data["radius"]) == self.radius
+        )
+        if not same:
+            raise files.error(
+                path,
+                type(self),
+                f"it holds {w.shape[0] if w.ndim == 3 else '?'} networks of {len(c)} Gaussians "
+                f"(bin width {float(data['bin_width']):g} m, r = {float(data['radius']):g} m), "
+                f"the configured memory {self.networks} networks of {len(self.centres)} "
+                f"(bin width {self.bin_width:g} m, r = {self.radius:g} m)",
+            )
+        self.weights = np.array(w, dtype=float)
+        self.updates = int(data["updates"])
