@@ -7,4 +7,4 @@ negative_degree: 3
 positive_degree: 1
 outlier_threshold: 2.5      # robust standard deviations of the residuals
 max_outlier_fraction: 0.2   # at most this share of the points is dropped per curve
-load: null                  # path of a saved learner to start from
+load: null                  # a saved learner.json to start from (checked at start)

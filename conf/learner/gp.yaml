@@ -19,4 +19,4 @@ learning_gain: 0.6   # K of Eq. 4 (on-line)
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 refit_every: 100     # on-line refits are O(n³): every 100 pairs...
 max_pairs: 400       # ...on the last 400
-load: null
+load: null   # a saved learner.skops to start from (checked at start)

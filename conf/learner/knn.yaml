@@ -11,4 +11,4 @@ learning_gain: 0.6   # K of Eq. 4 (on-line)
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 refit_every: 1       # refit after every new pair (on-line)
 max_pairs: 2000      # the last pairs kept for a refit (on-line)
-load: null
+load: null   # a saved learner.skops to start from (checked at start)

@@ -1,4 +1,4 @@
 # Pure LIPM: the Desired Step Location Calculator adds no offset.
 name: none                 # the learner's name in summaries and MLflow
 _target_: pushrec.learners.base.NoOffset
-load: null   # unused (nothing to load), kept so every learner takes learner.load=PATH
+load: null   # a saved learner.json of learner=none (checked; there is nothing to load)
