@@ -146,7 +146,9 @@ def test_multirun_over_learners_tracks_one_run_each(
             assert key in r.data.metrics, key
         names = {a.path for a in client.list_artifacts(r.info.run_id)}
         assert set(FIGURES) <= names
-        assert {"summary.json", "learner.json", "train.csv", "test.csv"} <= names
+        saved = {"cubic": "learner.json", "gp": "learner.skops", "knn": "learner.skops"}
+        learner_file = saved[r.data.params["learner.name"]]
+        assert {"summary.json", learner_file, "train.csv", "test.csv"} <= names
 
 
 def test_a_failed_experiment_ends_failed_in_mlflow(

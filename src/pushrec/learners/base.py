@@ -242,9 +242,18 @@ def _items(obj: Any) -> Iterator[Any]:
     return iter(obj) if obj is not None else iter(())
 
 
+_RNGS = (np.random.RandomState, np.random.Generator, np.random.BitGenerator)
+
+
 def _digest(h: Any, obj: Any, path: set[int]) -> None:
     """Feed a canonical encoding of ``obj`` to the hash ``h`` (dicts by sorted key)."""
-    if obj is None or isinstance(obj, bool):
+    kind = type(obj)
+    if kind is np.ndarray and not obj.dtype.hasobject:  # the common cases first: speed only
+        h.update(f"a{obj.dtype.str}{obj.shape}".encode())
+        h.update(obj.data if obj.flags.c_contiguous else np.ascontiguousarray(obj).data)
+    elif kind is float:
+        h.update(b"f" + struct.pack("<d", obj))
+    elif obj is None or isinstance(obj, bool):
         h.update(b"N" if obj is None else (b"T" if obj else b"F"))
     elif isinstance(obj, int):
         h.update(b"i" + str(obj).encode() + b";")
@@ -265,7 +274,7 @@ def _digest(h: Any, obj: Any, path: set[int]) -> None:
                 _digest(h, x, path)
         else:
             h.update(np.ascontiguousarray(a).tobytes())
-    elif isinstance(obj, np.random.RandomState | np.random.Generator | np.random.BitGenerator):
+    elif isinstance(obj, _RNGS):
         # Its state, not how it was made: a seed sequence may hold fresh OS entropy.
         if isinstance(obj, np.random.RandomState):
             state = obj.get_state(legacy=False)
