@@ -282,6 +282,23 @@ def test_a_file_that_is_not_a_learner_of_the_configured_kind_fails_at_load(
     assert not (tmp_path / "SENTINEL").exists()  # no code from any file ran
 
 
+@pytest.mark.parametrize(
+    ("configured", "saved", "holds"),
+    [
+        ("knn", "rbf", "pushrec.learners.rbf.RbfMemory"),
+        ("rbf", "knn", "pushrec.learners.sklearn.SklearnOffset"),
+        ("cubic", "none", "pushrec.learners.base.NoOffset"),
+    ],
+)
+def test_another_learners_file_is_named_in_the_error(
+    compose_cfg: Callable[..., DictConfig], tmp_path: Path, configured: str, saved: str, holds: str
+) -> None:
+    _, other = trained(compose_cfg, saved, "fresh")
+    path = save_learner(other, tmp_path)
+    with pytest.raises(LearnerFileError, match=rf"it holds a {holds}"):
+        build(node(compose_cfg(f"learner={configured}"), load=str(path)))
+
+
 def test_a_file_of_another_regressor_or_other_features_is_refused(
     compose_cfg: Callable[..., DictConfig], tmp_path: Path
 ) -> None:

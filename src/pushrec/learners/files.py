@@ -51,10 +51,29 @@ def describe(path: Path) -> str:
             "loading a pickle runs code from the file; fit the learner again to save it"
         )
     if head == _ZIP:
-        return "it is a zip archive (NPZ or skops) that is not the expected one"
+        found = _zip_kind(Path(path))
+        if found:
+            return f"it holds a {found}"
+        return "it is a zip archive (NPZ or skops) that holds no pushrec learner"
     if head[:1] in (b"{", b"["):
         return "it is JSON, but not the expected one"
     return "it is neither JSON nor a zip archive (NPZ, skops)"
+
+
+def _zip_kind(path: Path) -> str | None:
+    """The learner class an NPZ or skops learner file names, read as data (or None)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+            if f"{KIND}.npy" in names:  # NPZ: a 0-d string array
+                with z.open(f"{KIND}.npy") as f:
+                    return str(np.lib.format.read_array(f, allow_pickle=False))
+            if "schema.json" in names:  # skops: its schema is JSON
+                node = json.loads(z.read("schema.json"))["content"][KIND]
+                return str(json.loads(node["content"]))
+    except (zipfile.BadZipFile, OSError, EOFError, KeyError, TypeError, ValueError):
+        return None
+    return None
 
 
 def check_kind(path: Path, cls: type, found: Any) -> None:
