@@ -43,6 +43,19 @@ ABILITIES = {  # what each configured learner can do, stated here so a change sh
 SUFFIX = {"none": "json", "cubic": "json", "gp": "skops", "knn": "skops", "rbf": "npz"}
 
 
+@pytest.fixture(scope="module")
+def compose_cfg(compose_cfg: Callable[..., DictConfig]) -> Callable[..., DictConfig]:
+    """The shared ``compose_cfg``, each set of overrides composed once (Hydra is slow)."""
+    done: dict[tuple[str, ...], DictConfig] = {}
+
+    def cached(*overrides: str) -> DictConfig:
+        if overrides not in done:
+            done[overrides] = compose_cfg(*overrides)
+        return done[overrides]
+
+    return cached
+
+
 # --- synthetic decision states, samples and trial results (no simulation) -----------------------
 
 
