@@ -58,13 +58,13 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     run = client.search_runs([exp.experiment_id])[0]
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
     names |= {a.path for a in client.list_artifacts(run.info.run_id, "figures")}
-    assert {"figures/fig5_learning_curve.png", "figures/fig6_memory.png", "learner.pkl"} <= names
+    assert {"figures/fig5_learning_curve.png", "figures/fig6_memory.png", "learner.npz"} <= names
     assert run.data.metrics["post.trials"] == 20
 
     again = run_dir(
         pushrec(
             "experiment=online_smoke",
-            f"learner.load={first}/learner.pkl",
+            f"learner.load={first}/learner.npz",
             "online.phases.learn=0",
             "cache.enabled=false",
             "tracking=none",
