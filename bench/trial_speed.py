@@ -1,6 +1,6 @@
 """Trial-loop speed against raw physics on the same model.
 
-    python bench/trial_speed.py [--backend mujoco] [--repeats 3] [hydra overrides ...]
+    python bench/trial_speed.py [--backend mujoco] [--repeats 5] [--profile] [overrides ...]
 
 Raw physics: MuJoCo's ``mj_step(model, data, nstep)`` or PyBullet's ``stepSimulation()``
 from the settled initial state. Trial loop: ``Simulation.run`` on a fixed set of pushes with
@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -71,27 +72,75 @@ def loop_steps_per_s(sim: Simulation) -> tuple[float, int, dict[str, int]]:
     return steps / (time.perf_counter() - t), steps, outcomes
 
 
+# Where a control tick's time goes: (label, module file suffix, function) entry points whose
+# cumulative time --profile reports. Nested ones (the whole-body solve inside the controller)
+# are shown indented under their parent.
+PROFILE = (
+    ("backend: state read", "backends/mujoco.py|backends/pybullet.py", "state"),
+    ("backend: dynamics (M, h, J)", "backends/mujoco.py|backends/pybullet.py", "dynamics"),
+    ("backend: step (physics)", "backends/mujoco.py|backends/pybullet.py", "step"),
+    ("end rules and measures", "outcome.py", "check"),
+    ("control systems", "controllers/capture.py", "__call__"),
+    ("  step-location calculator + learner", "step_location.py", "__call__"),
+    ("  calculator's decision state", "step_location.py", "decision_state"),
+    ("  swing path", "controllers/swing.py", "__call__"),
+    ("  balance law (ground wrench)", "controllers/balance.py", "ground_wrench"),
+    ("  whole-body inverse dynamics", "controllers/wholebody.py", "support_torques"),
+    ("recording", "recording.py", "tick"),
+)
+
+
+def profile(sim: Simulation) -> None:
+    """Run the fixed pushes under cProfile; print each part's time per control tick."""
+    import cProfile
+    import pstats
+
+    prof = cProfile.Profile()
+    prof.enable()
+    _, steps, _ = loop_steps_per_s(sim)
+    prof.disable()
+    stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
+    ticks = steps / sim.decimation
+    total = sum(tt for (_, _, tt, _, _) in stats.values())
+    print(f"profile over {ticks:.0f} control ticks (cProfile adds overhead to Python code):")
+    print(f"  {'whole tick':40s} {1e6 * total / ticks:8.1f} µs")
+    for label, files, func in PROFILE:
+        cum = sum(
+            ct
+            for (path, _, name), (_, _, _, ct, _) in stats.items()
+            if name == func and any(path.endswith(f) for f in files.split("|"))
+        )
+        print(f"  {label:40s} {1e6 * cum / ticks:8.1f} µs  {100 * cum / total:5.1f} %")
+
+
 def main() -> None:
     """Measure and print."""
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--backend", default="mujoco")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5, help="runs of each measurement (median)")
+    ap.add_argument("--profile", action="store_true", help="also print where a tick's time goes")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. controller.control_hz=200")
     args = ap.parse_args()
     register()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"backend={args.backend}", *args.overrides])
     sim = Simulation(cfg)
-    loop = max(loop_steps_per_s(sim)[0] for _ in range(args.repeats))
-    _, steps, outcomes = loop_steps_per_s(sim)
-    raw = max(raw_steps_per_s(sim, steps) for _ in range(args.repeats))
+    loops, raws = [], []
+    steps, outcomes = 0, {}
+    for _ in range(args.repeats):  # interleaved, so a busy moment hits both alike
+        speed, steps, outcomes = loop_steps_per_s(sim)
+        loops.append(speed)
+        raws.append(raw_steps_per_s(sim, steps))
+    if args.profile:
+        profile(sim)
     sim.close()
+    loop, raw = statistics.median(loops), statistics.median(raws)
     hz = float(cfg.controller.control_hz)
     print(f"backend            {args.backend}")
     print(f"pushes             {len(PUSHES)} ({outcomes}), {steps} physics steps")
-    print(f"raw physics        {raw:10.0f} steps/s")
+    print(f"raw physics        {raw:10.0f} steps/s  (median of {args.repeats})")
     print(f"trial loop         {loop:10.0f} steps/s  (control at {hz:g} Hz)")
     print(f"ratio              {loop / raw:10.3f}")
     print(
@@ -102,6 +151,7 @@ def main() -> None:
                 "loop_steps_per_s": round(loop, 1),
                 "ratio": round(loop / raw, 4),
                 "control_hz": hz,
+                "repeats": args.repeats,
             }
         )
     )
