@@ -27,7 +27,7 @@ from hydra.types import RunMode
 from hydra.utils import get_method
 from omegaconf import DictConfig, OmegaConf
 
-from pushrec.config import CONF_DIR, register, validate
+from pushrec.config import CONF_DIR, ConfigError, register, validate
 from pushrec.report import write_report
 from pushrec.tracking import Record, TrackingUnavailable, flatten, run_name, tracked
 
@@ -132,7 +132,7 @@ def _app(cfg: DictConfig) -> float | None:
     target = str(cfg.experiment._target_)
     try:
         validate(cfg)  # bad pushes, protocols and job counts fail here, before any trial
-    except ValueError as exc:
+    except ConfigError as exc:
         _usage(str(exc))
     log.info("experiment %s: %s", cfg.experiment.name, target)
     experiment = get_method(target)
@@ -162,7 +162,7 @@ def _app(cfg: DictConfig) -> float | None:
                     else None
                 ),
             )
-    except TrackingUnavailable as exc:
+    except (TrackingUnavailable, ConfigError) as exc:  # the MLflow run, if any, ended FAILED
         _usage(str(exc))
     print(out_dir)
     return objective_value(record.summary or {}, objective)

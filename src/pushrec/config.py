@@ -489,11 +489,18 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
 )
 
 
+class ConfigError(ValueError):
+    """A config value that cannot work (the message names the key, the value, what is allowed).
+
+    The ``pushrec`` command reports it in one line (exit code 2) instead of a traceback.
+    """
+
+
 def validate(cfg: Any) -> None:
     """Check the values a run's trials are built from, before any trial runs.
 
     Raises:
-        ValueError: naming the key, the value and what is allowed.
+        ConfigError: naming the key, the value and what is allowed.
     """
     from omegaconf import OmegaConf
 
@@ -514,7 +521,7 @@ def validate(cfg: Any) -> None:
         if _is_number(lo) and _is_number(hi) and lo > hi:
             problems.append(f"{block}: min={lo!r} > max={hi!r}: expected min <= max")
     if problems:
-        raise ValueError("bad config value(s):\n  " + "\n  ".join(problems))
+        raise ConfigError("bad config value(s):\n  " + "\n  ".join(problems))
 
 
 _ABSENT = object()

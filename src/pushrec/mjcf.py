@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from pushrec import robot as rb
+from pushrec.config import ConfigError
 
 _GEOM = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
@@ -43,7 +44,7 @@ def _enum(kind: str, value: str) -> int:
         return int(getattr(enum, prefix + name.upper()))
     except AttributeError:
         known = [n.removeprefix(prefix).lower() for n in enum.__members__ if n.startswith(prefix)]
-        raise ValueError(f"backend.{kind}={value!r}; expected one of {known}") from None
+        raise ConfigError(f"backend.{kind}={value!r}; expected one of {known}") from None
 
 
 def build_spec(
@@ -79,7 +80,7 @@ def build_spec(
         elif key == "impratio":
             spec.option.impratio = _r(float(value))
         else:
-            raise ValueError(f"unknown MuJoCo option {key!r}")
+            raise ConfigError(f"unknown MuJoCo option {key!r}")
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
     spec.visual.quality.shadowsize = 0
     for part, rgba in rb.RGBA.items():

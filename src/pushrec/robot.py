@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pushrec.config import RobotConfig
+from pushrec.config import ConfigError, RobotConfig
 
 SIDES: tuple[str, str] = ("left", "right")
 JOINT_TYPES: tuple[str, ...] = (
@@ -231,21 +231,21 @@ def describe(cfg: RobotConfig) -> RobotDescription:
     lm = cfg.link_masses
     leg_sum = lm.hip_yaw + lm.hip_roll + lm.thigh + lm.shin + lm.ankle + lm.foot
     if abs(leg_sum - cfg.leg_mass) > 1e-6:
-        raise ValueError(
+        raise ConfigError(
             f"robot.link_masses add up to {leg_sum:.4f} kg, expected leg_mass={cfg.leg_mass}"
         )
     total = cfg.body_mass + 2 * cfg.leg_mass
     if abs(total - cfg.total_mass) > 1e-6:
-        raise ValueError(
+        raise ConfigError(
             f"body_mass + 2 leg_mass = {total:.4f} kg, expected total_mass={cfg.total_mass}"
         )
     shin = cfg.leg_length - cfg.thigh_length - cfg.ankle_height
     if shin <= 2 * cfg.shin_radius:
-        raise ValueError(
+        raise ConfigError(
             f"shin length {shin:.3f} m is too short; check leg_length and thigh_length"
         )
     if cfg.foot_thickness > cfg.ankle_height:
-        raise ValueError("robot.foot_thickness must not exceed robot.ankle_height")
+        raise ConfigError("robot.foot_thickness must not exceed robot.ankle_height")
 
     legs = [lk for side in SIDES for lk in _leg(cfg, side)]
     # Leg CoM height with straight legs: each link's CoM = hip height + chain offsets + com.

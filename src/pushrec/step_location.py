@@ -13,6 +13,7 @@ import numpy as np
 
 from pushrec import lipm
 from pushrec.backends.base import RobotState
+from pushrec.config import ConfigError
 from pushrec.learners.base import Learner
 from pushrec.records import DecisionState, StepQuery
 
@@ -43,9 +44,9 @@ class StepLocationCalculator:
         gravity: float,
     ) -> None:
         if query not in self.QUERY_MODES:
-            raise ValueError(f"step.query={query!r}; expected one of {self.QUERY_MODES}")
+            raise ConfigError(f"step.query={query!r}; expected one of {self.QUERY_MODES}")
         if predict not in self.PREDICT_MODES:
-            raise ValueError(f"step.predict={predict!r}; expected one of {self.PREDICT_MODES}")
+            raise ConfigError(f"step.predict={predict!r}; expected one of {self.PREDICT_MODES}")
         if learner is None and fixed_offset is None:
             raise ValueError("give a learner or a fixed offset")
         self.learner = learner

@@ -20,7 +20,14 @@ from omegaconf import DictConfig
 
 from pushrec import robot as rb
 from pushrec.backends.base import Backend, Push, RobotState
-from pushrec.config import ControllerConfig, RobotConfig, StoppedConfig, TrialConfig, to_schema
+from pushrec.config import (
+    ConfigError,
+    ControllerConfig,
+    RobotConfig,
+    StoppedConfig,
+    TrialConfig,
+    to_schema,
+)
 from pushrec.controllers.capture import CaptureStep
 from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.posture import single_leg_posture
@@ -53,7 +60,7 @@ class Simulation:
         dt = self.backend.timestep
         self.decimation = round(1.0 / (ctrl.control_hz * dt))
         if self.decimation < 1 or abs(self.decimation * dt * ctrl.control_hz - 1.0) > 1e-6:
-            raise ValueError(
+            raise ConfigError(
                 f"controller.control_hz={ctrl.control_hz} does not divide the physics rate "
                 f"1/backend.timestep={1.0 / dt:g} Hz into a whole number of steps"
             )

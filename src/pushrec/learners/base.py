@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 
+from pushrec.config import ConfigError
 from pushrec.learners import files
 
 if TYPE_CHECKING:
@@ -95,7 +96,7 @@ def require(learner: Learner | None, ability: type[L], *, name: str, needed_by: 
         return learner
     what = type(learner).__name__ if learner is not None else "no learner"
     can = [n for n, cls in configured().items() if issubclass(cls, ability)]
-    raise ValueError(
+    raise ConfigError(
         f"{needed_by} needs a learner that can {ABILITIES[ability]}; learner={name} ({what}) "
         f"cannot. Learners that can: {', '.join(f'learner={n}' for n in can) or 'none'}"
     )
@@ -167,7 +168,7 @@ def build(cfg: Any) -> Learner | None:
     if path:
         p = Path(path)
         if not p.is_file():
-            raise FileNotFoundError(f"learner.load={path}: no such file")
+            raise ConfigError(f"learner.load={path}: no such file")
         learner.load(p)
     return learner
 

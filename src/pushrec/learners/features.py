@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from pushrec.config import ConfigError
 from pushrec.records import DecisionState
 
 FEATURES: dict[str, Callable[[DecisionState], float]] = {
@@ -34,9 +35,9 @@ def check(names: Sequence[str]) -> list[str]:
         if n not in FEATURES:
             near = difflib.get_close_matches(n, FEATURES, n=1)
             hint = f" Did you mean {near[0]!r}?" if near else ""
-            raise ValueError(f"unknown learner feature {n!r}; known: {sorted(FEATURES)}.{hint}")
+            raise ConfigError(f"unknown learner feature {n!r}; known: {sorted(FEATURES)}.{hint}")
     if not out:
-        raise ValueError(f"a learner needs at least one feature; known: {sorted(FEATURES)}")
+        raise ConfigError(f"a learner needs at least one feature; known: {sorted(FEATURES)}")
     return out
 
 

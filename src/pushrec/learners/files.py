@@ -18,12 +18,14 @@ from typing import Any
 
 import numpy as np
 
+from pushrec.config import ConfigError
+
 FORMAT = 1  # version of the layout below
 KIND = "pushrec_learner"  # the key that names the learner class in every file
 _ZIP = b"PK\x03\x04"  # NPZ and skops files are zip archives
 
 
-class LearnerFileError(ValueError):
+class LearnerFileError(ConfigError):
     """A file given as a learner that is not one of the expected kind."""
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pushrec.config import ConfigError
 from pushrec.learners import files
 from pushrec.learners.base import OnlineLearner
 from pushrec.learners.online import correction
@@ -56,7 +57,7 @@ class RbfMemory(OnlineLearner):
         max_correction: float | None = None,
     ) -> None:
         if networks < 1 or count < 1 or bin_width <= 0 or spacing <= 0 or radius <= 0:
-            raise ValueError("RBF memory needs networks, count >= 1 and positive widths")
+            raise ConfigError("RBF memory needs networks, count >= 1 and positive widths")
         self.networks, self.bin_width = networks, bin_width
         self.radius, self.gain = radius, learning_gain
         self.max_correction = max_correction
