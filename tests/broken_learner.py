@@ -7,9 +7,13 @@ from typing import Any
 
 import numpy as np
 
+from pushrec.learners.base import Learner
 
-class RaisingLearner:
+
+class RaisingLearner(Learner):
     """``offset`` raises ``KeyError`` (a coding error, not a numerical failure)."""
+
+    file_suffix = "json"
 
     def offset(self, decision: Any) -> np.ndarray:
         """Fail the way a bug does."""
