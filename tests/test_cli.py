@@ -104,6 +104,7 @@ def pushrec_fails(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str
     return proc
 
 
+@pytest.mark.slow  # one CLI process each
 @pytest.mark.parametrize(
     ("args", "said"),
     [
@@ -125,6 +126,7 @@ def test_a_bad_command_line_fails_with_one_clear_line(
         assert text in proc.stderr, (text, proc.stderr)
 
 
+@pytest.mark.slow  # a CLI process with the Optuna sweeper
 def test_an_optuna_study_without_an_objective_fails_before_any_trial(tmp_path: Path) -> None:
     proc = pushrec_fails(
         tmp_path,

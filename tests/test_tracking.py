@@ -149,6 +149,7 @@ def test_git_state_is_none_outside_a_checkout(tmp_path: Path) -> None:
 # --- the tracker on a real (embedded) store ------------------------------------------------
 
 
+@pytest.mark.slow  # a fresh MLflow store takes seconds to create
 def test_tracker_sets_the_experiment_kind_and_logs_a_metric_history(
     tmp_path: Path, mlflow_uri: tuple[str, Path]
 ) -> None:
@@ -184,6 +185,7 @@ def test_tracker_sets_the_experiment_kind_and_logs_a_metric_history(
     fresh.end("FINISHED")
 
 
+@pytest.mark.slow  # a CLI process waiting on a closed port
 def test_an_unreachable_server_fails_before_any_trial(tmp_path: Path) -> None:
     port = _free_port()  # nothing listens there
     env = {
