@@ -1,9 +1,10 @@
 """The parametric humanoid of the paper's Table I, and the simulator files generated from it.
 
 One description (:class:`~pushrec.config.RobotConfig`, values in ``conf/robot/*.yaml``) builds a
-kinematic tree of :class:`Link` objects; :func:`to_mjcf` writes it as MJCF (the URDF writer
-uses the same tree). The torso is one rigid body ("mass in body" of Table I); each leg has six
-links and six actuated joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
+kinematic tree of :class:`Link` objects; :func:`to_mjcf` writes it as MJCF
+(:mod:`pushrec.urdf` writes the URDF from the same tree). The torso is one rigid body ("mass in
+body" of Table I); each leg has six links and six actuated joints: hip yaw, hip roll, hip
+pitch, knee, ankle pitch, ankle roll.
 
 Frames: x forward, y left, z up. The torso frame sits at the midpoint of the two hip joints.
 Sign conventions of the joints (right-hand rule about the joint axis): hip/knee/ankle pitch
@@ -399,56 +400,3 @@ def to_mjcf(
   </actuator>
 </mujoco>
 """
-
-
-# Collision filtering for PyBullet (collide when groupA & maskB and groupB & maskA): the same
-# pairs as _CONTACT_BITS gives MuJoCo — legs touch each other and the floor, not themselves.
-URDF_COLLISION_GROUPS = {"floor": (1, 15), "left": (2, 1 | 4), "right": (4, 1 | 2), "torso": (8, 1)}
-
-
-def _urdf_geom(g: Geom) -> str:
-    if g.kind == "box":
-        return f'<box size="{_f([2 * s for s in g.size])}"/>'
-    if g.kind == "capsule":
-        radius, half = g.size
-        return f'<capsule radius="{radius:.6g}" length="{2 * half:.6g}"/>'
-    return f'<sphere radius="{g.size[0]:.6g}"/>'
-
-
-def to_urdf(desc: RobotDescription) -> str:
-    """Write the robot as URDF (PyBullet dialect: capsules), from the same tree as the MJCF.
-
-    Every link keeps the MJCF body's frame, mass, CoM and principal inertia; joints keep their
-    axes, ranges, damping and torque limits (``effort``). Rotor inertia (armature) has no URDF
-    field; the PyBullet backend reports it.
-    """
-    lines = [f'<robot name="{desc.cfg.name}">']
-    for lk in desc.links:
-        lines.append(f'  <link name="{lk.name}">')
-        ix, iy, iz = lk.inertia
-        inertia = f'ixx="{ix:.6g}" iyy="{iy:.6g}" izz="{iz:.6g}" ixy="0" ixz="0" iyz="0"'
-        lines.append(
-            f'    <inertial><origin xyz="{_f(lk.com)}" rpy="0 0 0"/><mass value="{lk.mass:.6g}"/>'
-            f"<inertia {inertia}/></inertial>"
-        )
-        part = lk.side or "torso"
-        colour = f'<material name="{part}"><color rgba="{_RGBA[part]}"/></material>'
-        for g in lk.geoms:
-            shape = f'<origin xyz="{_f(g.pos)}" rpy="0 0 0"/><geometry>{_urdf_geom(g)}</geometry>'
-            lines.append(f"    <visual>{shape}{colour}</visual>")
-            if g.collide:
-                lines.append(f"    <collision>{shape}</collision>")
-        lines.append("  </link>")
-        if lk.joint is not None:
-            lo, hi = np.radians(lk.range_deg)
-            lines += [
-                f'  <joint name="{lk.joint}" type="revolute">',
-                f'    <parent link="{lk.parent}"/><child link="{lk.name}"/>',
-                f'    <origin xyz="{_f(lk.pos)}" rpy="0 0 0"/><axis xyz="{_f(lk.axis)}"/>',
-                f'    <limit lower="{lo:.6g}" upper="{hi:.6g}" effort="{lk.torque_limit:.6g}"'
-                ' velocity="100"/>',
-                f'    <dynamics damping="{lk.damping:.6g}" friction="0"/>',
-                "  </joint>",
-            ]
-    lines.append("</robot>")
-    return "\n".join(lines) + "\n"

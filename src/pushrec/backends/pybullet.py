@@ -26,6 +26,7 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from pushrec import robot as rb
+from pushrec import urdf
 from pushrec.backends.base import Dynamics, Push, RobotState
 from pushrec.backends.mjmodel import Contacts, ModelView
 
@@ -71,16 +72,17 @@ class PybulletBackend:
         friction = robot.cfg.friction
         plane = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
         c.changeDynamics(plane, -1, lateralFriction=friction, restitution=restitution)
-        g_floor, m_floor = rb.URDF_COLLISION_GROUPS["floor"]
+        g_floor, m_floor = urdf.COLLISION_GROUPS["floor"]
         c.setCollisionFilterGroupMask(plane, -1, g_floor, m_floor)
         self.plane = plane
         self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
         path = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
-        path.write_text(rb.to_urdf(robot))
+        path.write_text(urdf.to_urdf(robot))
         flags = (
             pybullet.URDF_USE_INERTIA_FROM_FILE
             | pybullet.URDF_USE_SELF_COLLISION
             | pybullet.URDF_MAINTAIN_LINK_ORDER
+            | pybullet.URDF_USE_IMPLICIT_CYLINDER  # the exact cylinder, not a mesh hull
         )
         self.body = c.loadURDF(str(path), [0, 0, 1], [0, 0, 0, 1], useFixedBase=False, flags=flags)
         names = rb.joint_names()
@@ -96,7 +98,7 @@ class PybulletBackend:
         for lk in robot.links:
             idx = link_names[lk.name]
             side = lk.side or "torso"
-            grp, mask = rb.URDF_COLLISION_GROUPS[side]
+            grp, mask = urdf.COLLISION_GROUPS[side]
             c.setCollisionFilterGroupMask(self.body, idx, grp, mask)
             c.changeDynamics(
                 self.body,
