@@ -12,7 +12,7 @@ defaults:
   - experiment: trial
 
 record: false            # write the trial's time series (timeseries.csv)
-render: false            # write a film strip (filmstrip.png)
+render: false            # false | true: a film strip (filmstrip.png) | video: trial.mp4
 
 trial:
   com_height: 0.92       # m, initial CoM height above the support sole
@@ -57,6 +57,14 @@ filmstrip:
   width: 320             # px per frame
   height: 400
   camera: {distance: 3.0, azimuth: 135.0, elevation: -10.0, lookat_height: 0.7}
+
+video:                   # render=video (the film strip's camera)
+  fps: 25                # frames per second; 1/fps a whole number of control periods
+  slow_motion: 4         # the slow part plays 4 × slower (1/(fps·4) s between its frames)
+  slow_start: -0.1       # s after the push starts
+  slow_duration: 1.2     # s of trial time in slow motion
+  width: 512             # px (multiples of 16)
+  height: 384
 
 hydra:
   run:

@@ -323,6 +323,18 @@ class FilmstripConfig:
 
 
 @dataclass
+class VideoConfig:
+    """The video of ``render=video``: real time, then the push in slow motion."""
+
+    fps: int = MISSING  # frames per second of the file
+    slow_motion: int = MISSING  # the slow part plays this many times slower
+    slow_start: float = MISSING  # s after the push starts (negative: before it)
+    slow_duration: float = MISSING  # s of trial time shown slowed down
+    width: int = MISSING  # px, a multiple of 16 (the encoder's block)
+    height: int = MISSING  # px, a multiple of 16
+
+
+@dataclass
 class ExperimentConfig:
     """Which experiment runs."""
 
@@ -389,12 +401,13 @@ class Config:
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
     record: bool = MISSING
-    render: bool = MISSING
+    render: Any = MISSING  # false | true (film strip) | video (OmegaConf has no bool|str union)
     trial: TrialConfig = field(default_factory=TrialConfig)
     stopped: StoppedConfig = field(default_factory=StoppedConfig)
     measures: MeasuresConfig = field(default_factory=MeasuresConfig)
     step: StepConfig = field(default_factory=StepConfig)
     filmstrip: FilmstripConfig = field(default_factory=FilmstripConfig)
+    video: VideoConfig = field(default_factory=VideoConfig)
     cache: CacheConfig = field(default_factory=CacheConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 

@@ -25,10 +25,12 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from pushrec import overlay, urdf
 from pushrec import robot as rb
-from pushrec import urdf
 from pushrec.backends.base import Dynamics, Push, RobotState
 from pushrec.backends.mjmodel import Contacts, ModelView
+
+RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
 
 
 def _quat_wxyz(xyzw: Any) -> np.ndarray:
@@ -289,23 +291,34 @@ class PybulletBackend:
     def render(
         self, *, width: int, height: int, markers: list[dict[str, object]], camera: dict[str, float]
     ) -> np.ndarray:
-        """An RGB frame from PyBullet's software renderer (markers are not drawn)."""
+        """An RGB frame from PyBullet's software renderer, with the markers drawn in.
+
+        The markers are not bodies in the world: they are projected into the image with the
+        camera's view and projection matrices (:mod:`pushrec.overlay`), so rendering cannot
+        touch the physics. Floor discs are drawn only where the image shows the floor.
+        """
         c = self.client
-        view = c.computeViewMatrixFromYawPitchRoll(
-            cameraTargetPosition=list(camera["lookat"]),  # type: ignore[call-overload]
-            distance=camera["distance"],
-            yaw=camera["azimuth"] + 90.0,
-            pitch=camera["elevation"],
-            roll=0.0,
-            upAxisIndex=2,
-        )
+        # MuJoCo's free camera: it looks along (azimuth, elevation) at ``lookat`` from
+        # ``distance`` away, so both backends' pictures are taken from the same place.
+        az, el = np.radians(camera["azimuth"]), np.radians(camera["elevation"])
+        forward = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        target = np.asarray(camera["lookat"], dtype=float)
+        eye = target - float(camera["distance"]) * forward
+        view = c.computeViewMatrix(eye.tolist(), target.tolist(), [0.0, 0.0, 1.0])
         proj = c.computeProjectionMatrixFOV(
-            fov=45.0, aspect=width / height, nearVal=0.05, farVal=20.0
+            fov=RENDER_FOV_DEG, aspect=width / height, nearVal=0.05, farVal=20.0
         )
-        _, _, rgba, _, _ = c.getCameraImage(
+        _, _, rgba, _, seg = c.getCameraImage(
             width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
         )
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+        image = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        floor = np.asarray(seg).reshape(height, width) == self.plane
+        return overlay.draw_markers(
+            image,
+            markers,  # type: ignore[arg-type]
+            overlay.Projection(view, proj, width, height),
+            floor=floor,
+        )
 
     def close(self) -> None:
         """Disconnect from PyBullet."""
