@@ -335,6 +335,13 @@ class VideoConfig:
 
 
 @dataclass
+class Fig1Config:
+    """``experiment=fig1``: where the default learner is looked for."""
+
+    runs: str = MISSING  # folder of run directories; the latest off-line run's learner is used
+
+
+@dataclass
 class ExperimentConfig:
     """Which experiment runs."""
 
@@ -400,6 +407,7 @@ class Config:
     tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
+    fig1: Optional[Fig1Config] = None  # noqa: UP045 - set by experiment=fig1
     record: bool = MISSING
     render: Any = MISSING  # false | true (film strip) | video (OmegaConf has no bool|str union)
     trial: TrialConfig = field(default_factory=TrialConfig)
