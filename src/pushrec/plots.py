@@ -301,3 +301,47 @@ def memory_figure(
         "RBF memory: LIPM capture point (x, y) relative to the support foot, ±0.6 m", fontsize=9
     )
     return _save(fig, path, dpi=110, bbox_inches="tight")
+
+
+def capture_bound_figure(
+    angles: np.ndarray,
+    delta_v: np.ndarray,
+    stops: dict[str, np.ndarray],
+    *,
+    bound_angles: np.ndarray,
+    bounds: dict[int, np.ndarray],
+    title: str,
+    path: Path,
+) -> Path:
+    """Stopped / not stopped per test push on axes of direction and Δv, with the LIPM bounds.
+
+    Args:
+        angles: (P,) push directions, degrees in [0, 360).
+        delta_v: (P,) velocity change of each push, J/m, m/s.
+        stops: panel name → (P,) booleans, pushes that ended in a Stopped State.
+        bound_angles: (B,) directions of the bound curves, degrees.
+        bounds: N → (B,) the largest Δv the LIPM stops in N steps, m/s.
+        title: figure title.
+        path: PNG to write.
+    """
+    styles = {1: "-", 2: "--", 3: ":"}
+    top = max(float(np.max(delta_v)), *(float(np.max(b)) for b in bounds.values())) * 1.08
+    fig, axes = plt.subplots(1, len(stops), figsize=(5.8 * len(stops), 4.2), squeeze=False)
+    for ax, (name, stop) in zip(axes[0], stops.items(), strict=True):
+        stop = np.asarray(stop, dtype=bool)
+        ax.plot(angles[stop], delta_v[stop], "o", color="tab:green", mec="k", ms=6, label="stopped")
+        ax.plot(angles[~stop], delta_v[~stop], "x", color="tab:red", ms=6, label="not stopped")
+        for n, b in bounds.items():
+            label = f"LIPM {n}-step bound"
+            ax.plot(bound_angles, b, styles.get(n, "-."), color="k", lw=1.2, label=label)
+        ax.set_xlim(0, 360)
+        ax.set_ylim(0, top)
+        ax.set_xticks(np.arange(0, 361, 45))
+        ax.set_xlabel("push direction (deg; 90 = to the left, 270 = to the right)")
+        ax.set_ylabel("Δv = J/m (m/s)")
+        ax.set_title(f"{name}: {int(stop.sum())}/{stop.size} stopped", fontsize=9)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    return _save(fig, path, bbox_inches="tight")

@@ -22,6 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 from pushrec import evaluation as ev
 from pushrec import plots
 from pushrec.config import CONF_DIR, OfflineProtocolConfig, to_schema
+from pushrec.experiments import push_strength
 from pushrec.learners.base import OffsetSample, build, fingerprint
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid
@@ -136,8 +137,20 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         summary["test.backend"] = str(tcfg.backend._target_).rsplit(".", 1)[-1]
         if cfg.evaluate.oracle:
             summary.update(_oracle(tcfg, proto, test_pushes, learned_sweep.results, store))
-        _write_tables(out_dir, tr, test_pushes, lipm_sweep.results, learned_sweep.results)
+        _write_tables(
+            out_dir,
+            tr,
+            test_pushes,
+            lipm_sweep.results,
+            learned_sweep.results,
+            total_mass=float(cfg.robot.total_mass),
+        )
         _figures(cfg, out_dir, tr, learner, test_pushes, lipm_sweep.results, learned_sweep.results)
+        summary.update(
+            push_strength.report(
+                cfg, out_dir, tr["pushes"], test_pushes, lipm_sweep.results, learned_sweep.results
+            )
+        )
     finally:
         if store is not None:
             store.close()
@@ -147,6 +160,13 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     mse = summary["test.learned.mse_stopping_error"]
     lrn = f"{summary['test.learned.stopped']}/{n} (E² {mse:.4f})"
     print(f"learner={summary['learner']} stopped: LIPM {lipm}, learned {lrn}, McNemar p={p:.3g}")
+    print(
+        f"Δv {summary['test.delta_v_min']:.2f}–{summary['test.delta_v_max']:.2f} m/s; "
+        f"{summary['test.beyond_one_step_bound']}/{n} test pushes beyond the LIPM one-step "
+        f"bound (T = {summary['bound.swing_time']:.3f} s); stopped beyond it: LIPM "
+        f"{summary['test.lipm.stopped_beyond_one_step_bound']}, learned "
+        f"{summary['test.learned.stopped_beyond_one_step_bound']}"
+    )
     return summary
 
 
@@ -240,16 +260,31 @@ def _write_tables(
     test_pushes: list[PushSpec],
     lipm: list[TrialResult],
     learned: list[TrialResult],
+    *,
+    total_mass: float,
 ) -> None:
     rows = []
     for p, block, _, _ in tr["per_push"]:
         for (dx, dy), r in zip(tr["offsets"], block, strict=True):
             rows.append(
-                {"force": p.force, "angle_deg": p.angle_deg, "dx": dx, "dy": dy, **_row("", r)}
+                {
+                    "force": p.force,
+                    "angle_deg": p.angle_deg,
+                    **push_strength.strength_columns(p, total_mass),
+                    "dx": dx,
+                    "dy": dy,
+                    **_row("", r),
+                }
             )
     pd.DataFrame(rows).to_csv(out_dir / "train.csv", index=False)
     test_rows = [
-        {"force": p.force, "angle_deg": p.angle_deg, **_row("lipm_", a), **_row("learned_", b)}
+        {
+            "force": p.force,
+            "angle_deg": p.angle_deg,
+            **push_strength.strength_columns(p, total_mass),
+            **_row("lipm_", a),
+            **_row("learned_", b),
+        }
         for p, a, b in zip(test_pushes, lipm, learned, strict=True)
     ]
     pd.DataFrame(test_rows).to_csv(out_dir / "test.csv", index=False)
