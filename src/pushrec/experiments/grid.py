@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec.experiments.trial import push_from_cfg
+from pushrec.experiments.trial import push_from_cfg, push_summary
 from pushrec.parallel import map_trials
 from pushrec.plots import capture_grid_figure
 from pushrec.protocols import offset_grid
@@ -57,7 +57,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     lipm_point = nominal.lipm_capture_point
     summary: dict[str, Any] = {
         "experiment": "grid",
-        "push": {"force": push.force, "angle_deg": push.angle_deg, "duration": push.duration},
+        "push": push_summary(push, float(cfg.robot.total_mass)),  # with impulse and Δv
         "grid": {"n": int(cfg.grid.n), "span": float(cfg.grid.span)},
         "lipm_capture_point": lipm_point.tolist(),
         "lipm_outcome": nominal.outcome,
