@@ -142,7 +142,7 @@ class FilmstripRecorder:
     def __call__(self, state: RobotState, target: np.ndarray | None) -> None:
         """Render a frame if one is due at this control tick."""
         tick = round((state.time - self.scene.t0 - self.scene.push_start) / self.period)
-        if tick < 0 or tick % self.every or tick // self.every != len(self.frames):
+        if tick < 0 or tick % self.every or tick // self.every < len(self.frames):
             return
         if len(self.frames) >= self.cfg.frames:
             return
