@@ -39,6 +39,8 @@ LAYERS: dict[str, int] = {
     "summary": 8,
     "parity": 8,
     "report": 8,
+    "capture_bound": 8,
+    "push_strength": 8,
     "experiments": 9,
     "cli": 10,
 }

@@ -338,6 +338,25 @@ class FilmstripConfig:
 
 
 @dataclass
+class VideoConfig:
+    """The video of ``render=video``: real time, then the push in slow motion."""
+
+    fps: int = MISSING  # frames per second of the file
+    slow_motion: int = MISSING  # the slow part plays this many times slower
+    slow_start: float = MISSING  # s after the push starts (negative: before it)
+    slow_duration: float = MISSING  # s of trial time shown slowed down
+    width: int = MISSING  # px, a multiple of 16 (the encoder's block)
+    height: int = MISSING  # px, a multiple of 16
+
+
+@dataclass
+class Fig1Config:
+    """``experiment=fig1``: where the default learner is looked for."""
+
+    runs: str = MISSING  # folder of run directories; the latest off-line run's learner is used
+
+
+@dataclass
 class ExperimentConfig:
     """Which experiment runs."""
 
@@ -404,14 +423,16 @@ class Config:
     tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
+    fig1: Optional[Fig1Config] = None  # noqa: UP045 - set by experiment=fig1
     record: bool = MISSING
-    render: bool = MISSING
+    render: Any = MISSING  # false | true (film strip) | video (OmegaConf has no bool|str union)
     objective: Optional[str] = MISSING  # noqa: UP045 - summary key returned to a sweeper
     trial: TrialConfig = field(default_factory=TrialConfig)
     stopped: StoppedConfig = field(default_factory=StoppedConfig)
     measures: MeasuresConfig = field(default_factory=MeasuresConfig)
     step: StepConfig = field(default_factory=StepConfig)
     filmstrip: FilmstripConfig = field(default_factory=FilmstripConfig)
+    video: VideoConfig = field(default_factory=VideoConfig)
     cache: CacheConfig = field(default_factory=CacheConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 

@@ -1,4 +1,4 @@
-"""``summary.json``: an experiment's headline numbers, as strict JSON."""
+"""``summary.json`` (strict JSON), and pushes and outcomes as a summary gives them."""
 
 from __future__ import annotations
 
@@ -6,6 +6,10 @@ import json
 import math
 from pathlib import Path
 from typing import Any
+
+import numpy as np
+
+from pushrec.records import PushSpec, TrialResult
 
 
 def _strict(value: Any) -> Any:
@@ -25,3 +29,39 @@ def write_summary(out_dir: Path, summary: dict[str, Any]) -> Path:
     path = out_dir / "summary.json"
     path.write_text(json.dumps(_strict(summary), indent=2, allow_nan=False) + "\n")
     return path
+
+
+def push_strength(force: float, duration: float, total_mass: float) -> dict[str, float]:
+    """A push as physics: its impulse J = F·T (N·s) and the velocity change Δv = J/m (m/s).
+
+    Args:
+        force: N.
+        duration: s.
+        total_mass: kg, the whole robot's mass.
+    """
+    impulse = force * duration
+    return {"impulse": impulse, "delta_v": impulse / total_mass}
+
+
+def push_summary(push: PushSpec, total_mass: float) -> dict[str, float]:
+    """The push block of a summary: force, direction, duration, impulse and Δv."""
+    return {
+        "force": push.force,
+        "angle_deg": push.angle_deg,
+        "duration": push.duration,
+        **push_strength(push.force, push.duration, total_mass),
+    }
+
+
+def push_line(push: dict[str, float]) -> str:
+    """``550 N at 0° for 0.05 s (27.5 N·s, Δv 0.95 m/s)`` from a summary's push block."""
+    return (
+        f"{push['force']:g} N at {push['angle_deg']:g}° for {push['duration']:g} s "
+        f"({push['impulse']:.1f} N·s, Δv {push['delta_v']:.2f} m/s)"
+    )
+
+
+def outcome_line(result: TrialResult) -> str:
+    """``stopped, stopping error 0.0123 J/kg`` (the error as n/a when there is none)."""
+    err = result.stopping_error
+    return f"{result.outcome}, stopping error " + (f"{err:.4f} J/kg" if np.isfinite(err) else "n/a")

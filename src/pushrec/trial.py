@@ -115,6 +115,11 @@ class Simulation:
         self.initial = self._settle()
 
     @property
+    def control_period(self) -> float:
+        """Seconds between control ticks."""
+        return self.decimation * self.backend.timestep
+
+    @property
     def t0(self) -> float:
         """Simulation time at which every trial starts, s."""
         return self._t0

@@ -26,9 +26,13 @@ import pybullet
 from pybullet_utils import bullet_client
 
 from pushrec import robot as rb
+from pushrec import urdf
+from pushrec.backends import overlay
 from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
 from pushrec.backends.mjmodel import Contacts, ModelView
 from pushrec.mjcf import compile_model
+
+RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
 
 
 def _quat_wxyz(xyzw: Any) -> np.ndarray:
@@ -72,16 +76,17 @@ class PybulletBackend(SimulatorClock):
         friction = robot.cfg.friction
         plane = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
         c.changeDynamics(plane, -1, lateralFriction=friction, restitution=restitution)
-        g_floor, m_floor = rb.URDF_COLLISION_GROUPS["floor"]
+        g_floor, m_floor = rb.COLLISION[rb.FLOOR]
         c.setCollisionFilterGroupMask(plane, -1, g_floor, m_floor)
         self.plane = plane
         self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
         path = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
-        path.write_text(rb.to_urdf(robot))
+        path.write_text(urdf.to_urdf(robot))
         flags = (
             pybullet.URDF_USE_INERTIA_FROM_FILE
             | pybullet.URDF_USE_SELF_COLLISION
             | pybullet.URDF_MAINTAIN_LINK_ORDER
+            | pybullet.URDF_USE_IMPLICIT_CYLINDER  # the exact cylinder, not a mesh hull
         )
         self.body = c.loadURDF(str(path), [0, 0, 1], [0, 0, 0, 1], useFixedBase=False, flags=flags)
         names = rb.joint_names()
@@ -97,7 +102,7 @@ class PybulletBackend(SimulatorClock):
         for lk in robot.links:
             idx = link_names[lk.name]
             side = lk.side or "torso"
-            grp, mask = rb.URDF_COLLISION_GROUPS[side]
+            grp, mask = rb.COLLISION[side]
             c.setCollisionFilterGroupMask(self.body, idx, grp, mask)
             c.changeDynamics(
                 self.body,
@@ -242,23 +247,34 @@ class PybulletBackend(SimulatorClock):
     def render(
         self, *, width: int, height: int, markers: list[dict[str, object]], camera: dict[str, float]
     ) -> np.ndarray:
-        """An RGB frame from PyBullet's software renderer (markers are not drawn)."""
+        """An RGB frame from PyBullet's software renderer, with the markers drawn in.
+
+        The markers are not bodies in the world: they are projected into the image with the
+        camera's view and projection matrices (:mod:`pushrec.backends.overlay`), so rendering cannot
+        touch the physics. Floor discs are drawn only where the image shows the floor.
+        """
         c = self.client
-        view = c.computeViewMatrixFromYawPitchRoll(
-            cameraTargetPosition=list(camera["lookat"]),  # type: ignore[call-overload]
-            distance=camera["distance"],
-            yaw=camera["azimuth"] + 90.0,
-            pitch=camera["elevation"],
-            roll=0.0,
-            upAxisIndex=2,
-        )
+        # MuJoCo's free camera: it looks along (azimuth, elevation) at ``lookat`` from
+        # ``distance`` away, so both backends' pictures are taken from the same place.
+        az, el = np.radians(camera["azimuth"]), np.radians(camera["elevation"])
+        forward = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        target = np.asarray(camera["lookat"], dtype=float)
+        eye = target - float(camera["distance"]) * forward
+        view = c.computeViewMatrix(eye.tolist(), target.tolist(), [0.0, 0.0, 1.0])
         proj = c.computeProjectionMatrixFOV(
-            fov=45.0, aspect=width / height, nearVal=0.05, farVal=20.0
+            fov=RENDER_FOV_DEG, aspect=width / height, nearVal=0.05, farVal=20.0
         )
-        _, _, rgba, _, _ = c.getCameraImage(
+        _, _, rgba, _, seg = c.getCameraImage(
             width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
         )
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+        image = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        floor = np.asarray(seg).reshape(height, width) == self.plane
+        return overlay.draw_markers(
+            image,
+            markers,  # type: ignore[arg-type]
+            overlay.Projection(view, proj, width, height),
+            floor=floor,
+        )
 
     def close(self) -> None:
         """Disconnect from PyBullet."""

@@ -18,7 +18,7 @@ from pushrec.plots import capture_grid_figure
 from pushrec.protocols import offset_grid
 from pushrec.records import OUTCOMES, PushSpec, TrialResult, TrialSpec
 from pushrec.store import open_store
-from pushrec.summary import write_summary
+from pushrec.summary import push_summary, write_summary
 
 
 def region_summary(lipm_point: np.ndarray, results: list[TrialResult]) -> dict[str, Any]:
@@ -56,7 +56,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     lipm_point = nominal.lipm_capture_point
     summary: dict[str, Any] = {
         "experiment": "grid",
-        "push": {"force": push.force, "angle_deg": push.angle_deg, "duration": push.duration},
+        "push": push_summary(push, float(cfg.robot.total_mass)),  # with impulse and Δv
         "grid": {"n": int(cfg.grid.n), "span": float(cfg.grid.span)},
         "lipm_capture_point": lipm_point.tolist(),
         "lipm_outcome": nominal.outcome,
