@@ -15,6 +15,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import get_method
 from omegaconf import DictConfig, OmegaConf
 
+from pushrec.cluster import open_engine
 from pushrec.config import CONF_DIR, register
 from pushrec.tracking import tracked
 
@@ -82,7 +83,7 @@ def _app(cfg: DictConfig) -> None:
     out_dir = Path(HydraConfig.get().runtime.output_dir)
     target = str(cfg.experiment._target_)
     log.info("experiment %s: %s", cfg.experiment.name, target)
-    with tracked(cfg, out_dir) as record:
+    with tracked(cfg, out_dir) as record, open_engine(cfg.parallel):  # one cluster per run
         record["summary"] = get_method(target)(cfg, out_dir)
     print(out_dir)
 

@@ -332,10 +332,20 @@ class ExperimentConfig:
 
 @dataclass
 class ParallelConfig:
-    """joblib settings."""
+    """joblib settings (``parallel=local``)."""
 
+    _target_: str = MISSING  # the engine, pushrec.cluster.LocalEngine or DaskEngine
     n_jobs: int = MISSING  # processes, -1 for all cores
     batch_size: int = MISSING  # trials per task
+
+
+@dataclass
+class DaskParallelConfig(ParallelConfig):
+    """joblib's Dask backend (``parallel=dask``)."""
+
+    address: Optional[str] = MISSING  # noqa: UP045 - tcp://host:8786; null: a LocalCluster
+    n_workers: int = MISSING  # LocalCluster worker processes, one thread each
+    wait_for_workers: float = MISSING  # s to wait for the first worker
 
 
 @dataclass
@@ -384,7 +394,7 @@ class Config:
     learner: Any = MISSING
     push: Any = MISSING  # PushConfig or a protocol (each YAML names its schema)
     experiment: ExperimentConfig = MISSING
-    parallel: ParallelConfig = MISSING
+    parallel: Any = MISSING  # ParallelConfig or DaskParallelConfig (each YAML names its schema)
     tracking: TrackingConfig = MISSING
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
@@ -407,6 +417,8 @@ def register() -> ConfigStore:
     cs.store(group="push", name="base_push", node=PushConfig)
     cs.store(group="push", name="base_offline", node=OfflineProtocolConfig)
     cs.store(group="push", name="base_online", node=OnlineProtocolConfig)
+    cs.store(group="parallel", name="base_local", node=ParallelConfig)
+    cs.store(group="parallel", name="base_dask", node=DaskParallelConfig)
     cs.store(name="base_config", node=Config)
     return cs
 

@@ -3,35 +3,56 @@
 Workers are pure: each gets the resolved config (plain containers), a batch of
 :class:`~pushrec.trial.TrialSpec` and, for learned trials, the learner; it builds (once per
 process, cached by the physics fingerprint) a settled :class:`~pushrec.trial.Simulation` and
-returns :class:`~pushrec.trial.TrialResult` objects. The parent writes each batch to the store
-as it arrives. Results come back in spec order whatever ``n_jobs`` is.
+returns :class:`~pushrec.trial.TrialResult` objects. A trial that ends ``error`` (a numerical
+blow-up) drops that simulation: the next trial on the worker gets a freshly built one, so a
+simulator that cannot be trusted after a blow-up is never reused. The workers are joblib's
+local processes or a Dask cluster (:mod:`pushrec.cluster`, ``parallel=local|dask``); the parent
+alone writes the store, each batch as it arrives, in whatever order batches finish. Results
+come back in spec order whatever the engine and ``n_jobs`` are.
+
+A worker process that dies (SIGKILL, out of memory) stops the sweep with
+:class:`SweepInterrupted`, which names the trials that were lost; every finished batch is
+already stored, so a re-run of the same command simulates only the missing trials.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from joblib import Parallel, delayed
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from pushrec.cluster import open_engine
 from pushrec.learners.base import Learner
 from pushrec.store import TrialStore, physics_fingerprint, trial_key
 from pushrec.trial import Simulation, TrialResult, TrialSpec
 
 _SIMS: dict[str, Simulation] = {}
+LOST_SHOWN = 5  # lost trials named in the message of an interrupted sweep
 
 
 @dataclass
 class Sweep:
-    """The results of :func:`map_trials` and where they came from."""
+    """The results of :func:`map_trials` and where they came from.
+
+    ``simulated + reused`` is the number of trials; ``retried`` counts those of the simulated
+    whose stored outcome was ``error`` (the store never re-serves an error).
+    """
 
     results: list[TrialResult]
     simulated: int
     reused: int
+    retried: int = 0
+
+
+class SweepInterrupted(RuntimeError):
+    """A worker process died mid-sweep; the finished trials are stored, the rest were lost."""
 
 
 def _simulation(cfg: dict[str, Any], fingerprint: str) -> Simulation:
@@ -43,14 +64,88 @@ def _simulation(cfg: dict[str, Any], fingerprint: str) -> Simulation:
     return _SIMS[fingerprint]
 
 
+def _drop_simulation(fingerprint: str) -> None:
+    """Close and forget this process's simulation for ``fingerprint`` (after a blow-up)."""
+    sim = _SIMS.pop(fingerprint, None)
+    if sim is not None:
+        sim.close()
+
+
 def run_batch(
     cfg: dict[str, Any], fingerprint: str, specs: Sequence[TrialSpec], learner: Learner | None
 ) -> list[TrialResult]:
-    """Worker: run ``specs`` on this process's settled simulation with ``learner``."""
+    """Worker: run ``specs`` on this process's settled simulation with ``learner``.
+
+    A trial that ends ``error`` discards the simulation; the next trial builds a fresh one.
+    """
     os.environ.setdefault("MUJOCO_GL", "egl")
-    sim = _simulation(cfg, fingerprint)
-    sim.learner = learner
-    return [sim.run(spec) for spec in specs]
+    out = []
+    for spec in specs:
+        sim = _simulation(cfg, fingerprint)
+        sim.learner = learner
+        r = sim.run(spec)
+        if r.outcome == "error":
+            _drop_simulation(fingerprint)
+        out.append(r)
+    return out
+
+
+def _indexed_batch(
+    idx: list[int],
+    cfg: dict[str, Any],
+    fingerprint: str,
+    specs: Sequence[TrialSpec],
+    learner: Learner | None,
+) -> tuple[list[int], list[TrialResult]]:
+    """Worker: :func:`run_batch`, returned with the batch's indices (batches finish unordered)."""
+    return idx, run_batch(cfg, fingerprint, specs, learner)
+
+
+def worker_lost(exc: BaseException) -> bool:
+    """Whether ``exc`` says a worker process died (loky or Dask), not that a trial raised."""
+    from joblib.externals.loky.process_executor import BrokenProcessPool
+
+    if isinstance(exc, BrokenProcessPool):  # loky's TerminatedWorkerError is one
+        return True
+    if "distributed" in sys.modules:
+        from distributed.scheduler import KilledWorker
+
+        return isinstance(exc, KilledWorker)
+    return False
+
+
+def _describe(spec: TrialSpec) -> str:
+    p = spec.push
+    how = "learned offset" if spec.offset is None else f"offset ({spec.offset[0]:+.3f}, "
+    how += "" if spec.offset is None else f"{spec.offset[1]:+.3f}) m"
+    return f"{p.force:g} N at {p.angle_deg:g}°, {how}"
+
+
+def lost_message(
+    desc: str,
+    exc: BaseException,
+    specs: Sequence[TrialSpec],
+    lost: Sequence[int],
+    todo: int,
+    store_path: Path | None,
+) -> str:
+    """What a user reads when a worker died: what was lost, what is kept, how to resume."""
+    shown = "; ".join(_describe(specs[i]) for i in lost[:LOST_SHOWN])
+    more = f"; and {len(lost) - LOST_SHOWN} more" if len(lost) > LOST_SHOWN else ""
+    done = todo - len(lost)
+    if store_path is not None:
+        kept = (
+            f"The {done} trials finished in this sweep are stored in {store_path}: run the same "
+            f"command again to resume; it simulates only the {len(lost)} missing trials."
+        )
+    else:
+        kept = "Nothing was stored (cache.enabled=false): a re-run simulates every trial again."
+    first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return (
+        f"sweep '{desc}' stopped: a worker process died ({type(exc).__name__}: {first_line}; "
+        f"killed by a signal, or out of memory?). {len(lost)} of the {todo} trials to simulate "
+        f"were lost: {shown}{more}. {kept}"
+    )
 
 
 def map_trials(
@@ -63,10 +158,15 @@ def map_trials(
     learner: Learner | None = None,
     desc: str = "trials",
 ) -> Sweep:
-    """Run ``specs`` on ``n_jobs`` processes (-1: all cores), skipping those already stored.
+    """Run ``specs`` on ``n_jobs`` workers (-1: all), skipping those already stored.
 
+    The workers are those of ``cfg.parallel`` (:func:`pushrec.cluster.open_engine`): a Dask
+    cluster the run has opened is used as it is; otherwise one is opened for this call.
     Learned trials (``offset=None``) must carry the learner's fingerprint in
     ``spec.learner_key`` so that a different learner never gets a cached result.
+
+    Raises:
+        SweepInterrupted: a worker process died; the finished trials are stored.
     """
     if learner is None and any(s.offset is None for s in specs):
         raise ValueError("trials without a fixed offset need the learner that chooses it")
@@ -76,23 +176,41 @@ def map_trials(
     keys = [trial_key(s, fingerprint) for s in specs]
     found = store.get_many(keys) if store is not None else {}
     todo = [i for i, k in enumerate(keys) if k not in found]
+    errors = store.errors([keys[i] for i in todo]) if store is not None and todo else set()
     results: list[TrialResult | None] = [found.get(k) for k in keys]
     bar = tqdm(total=len(specs), desc=desc, unit="trial", dynamic_ncols=True, initial=len(found))
     stopped = sum(r.outcome == "stopped" for r in found.values())
-    if todo:
-        batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
-        runner = Parallel(n_jobs=n_jobs, return_as="generator")
-        jobs = (
-            delayed(run_batch)(plain, fingerprint, [specs[i] for i in b], learner) for b in batches
-        )
-        for idx, out in zip(batches, runner(jobs), strict=True):
-            for i, r in zip(idx, out, strict=True):
-                results[i] = r
-            if store is not None:
-                store.put_many((keys[i], r) for i, r in zip(idx, out, strict=True))
-            stopped += sum(r.outcome == "stopped" for r in out)
-            bar.update(len(out))
-            bar.set_postfix(stopped=stopped, reused=len(found))
-    bar.close()
+    try:
+        if todo:
+            batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
+            jobs = (
+                delayed(_indexed_batch)(b, plain, fingerprint, [specs[i] for i in b], learner)
+                for b in batches
+            )
+            with open_engine(cfg.parallel):
+                runner = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+                try:
+                    for idx, out in runner(jobs):
+                        for i, r in zip(idx, out, strict=True):
+                            results[i] = r
+                        if store is not None:
+                            store.put_many((keys[i], r) for i, r in zip(idx, out, strict=True))
+                        stopped += sum(r.outcome == "stopped" for r in out)
+                        bar.update(len(out))
+                        bar.set_postfix(stopped=stopped, reused=len(found))
+                except Exception as exc:
+                    if not worker_lost(exc):
+                        raise
+                    lost = [i for i in todo if results[i] is None]
+                    where = store.path if store is not None else None
+                    msg = lost_message(desc, exc, specs, lost, len(todo), where)
+                    raise SweepInterrupted(msg) from exc
+    finally:
+        bar.close()
     assert all(r is not None for r in results)
-    return Sweep(results=results, simulated=len(todo), reused=len(found))  # type: ignore[arg-type]
+    return Sweep(
+        results=results,  # type: ignore[arg-type]
+        simulated=len(todo),
+        reused=len(found),
+        retried=len(errors),
+    )
