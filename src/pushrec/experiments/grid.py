@@ -61,6 +61,9 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         "grid": {"n": int(cfg.grid.n), "span": float(cfg.grid.span)},
         "lipm_capture_point": lipm_point.tolist(),
         "lipm_outcome": nominal.outcome,
+        "simulated": sweep.simulated,
+        "reused": sweep.reused,
+        "retried": sweep.retried,
         **region_summary(lipm_point, results),
     }
     write_summary(out_dir, summary)

@@ -102,6 +102,7 @@ def train(
         "samples": samples,
         "simulated": grid.simulated,
         "reused": grid.reused,
+        "retried": grid.retried,
         "trials": len(specs),
     }
 
@@ -172,9 +173,11 @@ def _summary(
         "train.simulated": tr["simulated"],
         "train.errors": sum(r.outcome == "error" for _, b, _, _ in tr["per_push"] for r in b),
         "train.reused": tr["reused"],
+        "train.retried": tr["retried"],
         "test.trials": len(test_pushes),
         "test.simulated": lipm_sweep.simulated + learned_sweep.simulated,
         "test.reused": lipm_sweep.reused + learned_sweep.reused,
+        "test.retried": lipm_sweep.retried + learned_sweep.retried,
         "test.lipm.stopped": ev.stopped(lipm),
         "test.lipm.mse_stopping_error": ev.mse_stopping_error(lipm),
         "test.lipm.no_stance": ev.no_stance(lipm),

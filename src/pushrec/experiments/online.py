@@ -133,7 +133,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                 pre_results[i] = r
             if store is not None:
                 store.put_many((keys[i], r) for i, r in zip(b, out, strict=True))
-        pre = Sweep(results=pre_results, simulated=len(todo), reused=len(found))  # type: ignore[arg-type]
+        retried = len(store.errors([keys[i] for i in todo])) if store is not None else 0
+        pre = Sweep(results=pre_results, simulated=len(todo), reused=len(found), retried=retried)  # type: ignore[arg-type]
         final = fingerprint(learner)
         post = map_trials(
             cfg,
@@ -190,6 +191,7 @@ def _summary(
         "pre.simulated": pre.simulated,
         "pre.errors": sum(r.outcome == "error" for r in pre.results),
         "pre.reused": pre.reused,
+        "pre.retried": pre.retried,
         "learning.trials": len(learn),
         "learning.falls": sum(r.outcome != "stopped" for r in learn),
         "learning.success_rate": _rate(learn),
@@ -201,6 +203,7 @@ def _summary(
         "post.simulated": post.simulated,
         "post.errors": sum(r.outcome == "error" for r in post.results),
         "post.reused": post.reused,
+        "post.retried": post.retried,
         "wall_time_s": wall,
     }
     if hasattr(learner, "network"):
