@@ -219,10 +219,11 @@ def test_submitit_multirun_over_two_learners_shares_one_store(
         dirs = sorted(p.parent for p in (tmp_path / sweep).glob("*/summary.json"))
         assert [d.name for d in dirs] == ["0", "1"]  # two run directories
         summaries.append([summary_of_dir(d) for d in dirs])
-    # 100 training trials, 8 LIPM test trials and 8 learned test trials per learner.
+    # 100 training trials, 4 LIPM test trials (the other 4 test pushes are training pushes,
+    # their LIPM trials training trials) and 8 learned test trials per learner.
     with sqlite3.connect(db) as con:
         keys = con.execute("SELECT COUNT(*), COUNT(DISTINCT key) FROM trials").fetchone()
-    assert keys == (TRAIN_TRIALS + 8 + 2 * 8,) * 2  # no lost and no duplicated row
+    assert keys == (TRAIN_TRIALS + 4 + 2 * 8,) * 2  # no lost and no duplicated row
     assert sorted(s["learner"] for s in summaries[0]) == ["cubic", "knn"]
     for s in summaries[1]:  # the store was full: no training trial simulated again
         assert s["train.simulated"] == 0 and s["train.reused"] == TRAIN_TRIALS

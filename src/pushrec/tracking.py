@@ -54,6 +54,27 @@ def _uri(uri: str) -> str:
     return uri
 
 
+@contextmanager
+def _creation_lock(uri: str) -> Iterator[None]:
+    """An exclusive file lock beside an embedded (SQLite) store while it is opened.
+
+    Two jobs of a multirun that start at once would otherwise both create its tables (or the
+    same experiment): one of them waits for the other instead.
+    """
+    prefix = "sqlite:///"
+    if not uri.startswith(prefix):
+        yield
+        return
+    import fcntl
+
+    with open(uri[len(prefix) :] + ".lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 class Tracker:
     """One MLflow run.
 
@@ -68,13 +89,14 @@ class Tracker:
         from mlflow.tracking import MlflowClient
 
         self.uri = _uri(uri)
-        self.client = MlflowClient(tracking_uri=self.uri)
-        exp = self.client.get_experiment_by_name(experiment)
-        if exp is None:
-            location = Path(artifact_root).resolve().as_uri() if artifact_root else None
-            exp_id = self.client.create_experiment(experiment, artifact_location=location)
-        else:
-            exp_id = exp.experiment_id
+        with _creation_lock(self.uri):  # concurrent multirun jobs: one creates, the rest wait
+            self.client = MlflowClient(tracking_uri=self.uri)
+            exp = self.client.get_experiment_by_name(experiment)
+            if exp is None:
+                location = Path(artifact_root).resolve().as_uri() if artifact_root else None
+                exp_id = self.client.create_experiment(experiment, artifact_location=location)
+            else:
+                exp_id = exp.experiment_id
         self.run_id = self.client.create_run(exp_id, run_name=run_name).info.run_id
 
     def log_params(self, params: Mapping[str, Any]) -> None:
