@@ -60,7 +60,7 @@ def test_a_blow_up_drops_the_workers_simulation(
     before = parallel._simulation(plain, fp)
     blown, after = parallel.run_batch(plain, fp, [_push(1e7), _push(250.0)], None)
     assert blown.outcome == "error", blown
-    assert parallel._SIMS[fp] is not before  # the next trial ran on a freshly built simulation
+    assert parallel._sims()[fp] is not before  # the next trial ran on a freshly built simulation
     fresh = Simulation(cfg)
     try:
         assert _same(after, fresh.run(_push(250.0)))  # exactly the fresh-process result

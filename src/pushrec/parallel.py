@@ -2,13 +2,14 @@
 
 Workers are pure: each gets the resolved config (plain containers), a batch of
 :class:`~pushrec.trial.TrialSpec` and, for learned trials, the learner; it builds (once per
-process, cached by the physics fingerprint) a settled :class:`~pushrec.trial.Simulation` and
-returns :class:`~pushrec.trial.TrialResult` objects. A trial that ends ``error`` (a numerical
-blow-up) drops that simulation: the next trial on the worker gets a freshly built one, so a
-simulator that cannot be trusted after a blow-up is never reused. The workers are joblib's
-local processes or a Dask cluster (:mod:`pushrec.cluster`, ``parallel=local|dask``); the parent
-alone writes the store, each batch as it arrives, in whatever order batches finish. Results
-come back in spec order whatever the engine and ``n_jobs`` are.
+process and thread, cached by the physics fingerprint) a settled
+:class:`~pushrec.trial.Simulation` and returns :class:`~pushrec.trial.TrialResult` objects. A
+trial that ends ``error`` (a numerical blow-up) drops that simulation: the next trial on the
+worker gets a freshly built one, so a simulator that cannot be trusted after a blow-up is never
+reused. The workers are joblib's local processes or a Dask cluster (:mod:`pushrec.cluster`,
+``parallel=local|dask``); the parent alone writes the store, each batch as it arrives, in
+whatever order batches finish. Results come back in spec order whatever the engine and
+``n_jobs`` are.
 
 A worker process that dies (SIGKILL, out of memory) stops the sweep with
 :class:`SweepInterrupted`, which names the trials that were lost; every finished batch is
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +35,9 @@ from pushrec.learners.base import Learner
 from pushrec.store import TrialStore, physics_fingerprint, trial_key
 from pushrec.trial import Simulation, TrialResult, TrialSpec
 
-_SIMS: dict[str, Simulation] = {}
+# Each thread its own simulations (a Simulation is not thread-safe): joblib runs a sweep nested
+# in a multirun job of hydra/launcher=joblib on threads of that job's process.
+_LOCAL = threading.local()
 LOST_SHOWN = 5  # lost trials named in the message of an interrupted sweep
 
 
@@ -55,18 +59,27 @@ class SweepInterrupted(RuntimeError):
     """A worker process died mid-sweep; the finished trials are stored, the rest were lost."""
 
 
+def _sims() -> dict[str, Simulation]:
+    """This thread's settled simulations, by physics fingerprint."""
+    if not hasattr(_LOCAL, "sims"):
+        _LOCAL.sims = {}
+    sims: dict[str, Simulation] = _LOCAL.sims
+    return sims
+
+
 def _simulation(cfg: dict[str, Any], fingerprint: str) -> Simulation:
-    if fingerprint not in _SIMS:
+    sims = _sims()
+    if fingerprint not in sims:
         from pushrec.config import register
 
         register()
-        _SIMS[fingerprint] = Simulation(OmegaConf.create(cfg))
-    return _SIMS[fingerprint]
+        sims[fingerprint] = Simulation(OmegaConf.create(cfg))
+    return sims[fingerprint]
 
 
 def _drop_simulation(fingerprint: str) -> None:
     """Close and forget this process's simulation for ``fingerprint`` (after a blow-up)."""
-    sim = _SIMS.pop(fingerprint, None)
+    sim = _sims().pop(fingerprint, None)
     if sim is not None:
         sim.close()
 
