@@ -16,7 +16,7 @@ import pytest
 from omegaconf import DictConfig, OmegaConf
 
 from pushrec import parallel
-from pushrec.cluster import DaskEngine, check_single_threaded
+from pushrec.cluster import DaskEngine, check_same_code, check_single_threaded, installed_versions
 from pushrec.store import physics_fingerprint
 from pushrec.trial import PushSpec, Simulation, TrialResult, TrialSpec
 from tests.conftest import pushrec, run_dir, summary_of
@@ -86,6 +86,13 @@ def test_workers_of_a_running_scheduler_must_have_one_thread() -> None:
         )
         with pytest.raises(ValueError, match="2 threads"), engine:
             pass
+
+
+def test_workers_with_other_code_are_refused() -> None:
+    mine = installed_versions()
+    check_same_code({"tcp://a:1": mine}, "tcp://s:8786")
+    with pytest.raises(ValueError, match=r"tcp://b:1: mujoco 0\.1 \(here "):
+        check_same_code({"tcp://a:1": mine, "tcp://b:1": {**mine, "mujoco": "0.1"}}, "tcp://s:8786")
 
 
 def test_the_local_cluster_runs_one_thread_per_worker() -> None:

@@ -91,6 +91,40 @@ def check_single_threaded(nthreads: dict[str, int], where: str) -> None:
         )
 
 
+def installed_versions() -> dict[str, Any]:
+    """This process's trial code version and library versions (what the store key holds)."""
+    from pushrec.store import CODE_VERSION, LIBRARY_VERSIONS
+
+    return {"pushrec code": CODE_VERSION, **LIBRARY_VERSIONS}
+
+
+def check_same_code(per_worker: dict[str, dict[str, Any]], where: str) -> None:
+    """Refuse workers whose trial code or libraries differ from this process's.
+
+    The store keys a trial by the parent's versions, so a worker running other code would
+    store its results under the wrong key.
+
+    Args:
+        per_worker: worker address → its :func:`installed_versions`.
+        where: the scheduler, for the message.
+
+    Raises:
+        ValueError: naming each such worker and what differs.
+    """
+    mine = installed_versions()
+    bad = []
+    for w, theirs in sorted(per_worker.items()):
+        diff = [f"{k} {theirs.get(k)} (here {v})" for k, v in mine.items() if theirs.get(k) != v]
+        if diff:
+            bad.append(f"{w}: " + ", ".join(diff))
+    if bad:
+        raise ValueError(
+            f"parallel=dask: workers of {where} run other code than this process: "
+            + "; ".join(bad)
+            + ". Install the same pushrec and libraries on every worker machine."
+        )
+
+
 class DaskEngine:
     """joblib's Dask backend on a ``dask.distributed`` cluster, for one run.
 
@@ -170,6 +204,7 @@ class DaskEngine:
                     f"`dask worker {where} --nthreads 1`"
                 ) from exc
             check_single_threaded(self.client.nthreads(), where)
+            check_same_code(self.client.run(installed_versions), where)
             log.info("Dask cluster %s: %d workers", where, len(self.client.nthreads()))
             self._stack.enter_context(joblib.parallel_config(backend="dask", client=self.client))
         except BaseException:
