@@ -9,7 +9,8 @@ holds near and far offsets, weak and strong pushes. ``--parallel local``: joblib
 ``LocalCluster`` of 1 and of 2 worker processes (one thread each). Each setting is warmed up
 first (workers started, simulations settled), then the slice is swept ``--repeats`` times with
 no results store; the median wall time gives trials/s. Peak resident memory (VmHWM) of this
-process and of its worker processes is printed. Prints a table, then one JSON line.
+process and of its worker processes is printed, and the load average before and after (other
+work on the same cores lowers the ratio). Prints a table, then one JSON line.
 """
 
 from __future__ import annotations
@@ -113,6 +114,7 @@ def main() -> None:
             ],
         )
     specs = training_slice(cfg, args.trials)
+    load_before = os.getloadavg()[0]
     rows = {}
     for workers in (1, 2):
         run_cfg = cfg.copy()
@@ -131,6 +133,8 @@ def main() -> None:
         )
     print(f"ratio 2/1          {ratio:8.2f}")
     print(f"parent peak RSS    {parent:8.0f} MiB")
+    load = (load_before, os.getloadavg()[0])
+    print(f"load average       {load[0]:.1f} before, {load[1]:.1f} after (other work on the cores)")
     print(
         json.dumps(
             {
@@ -142,6 +146,7 @@ def main() -> None:
                 "ratio": round(ratio, 3),
                 "parent_peak_rss_mb": round(parent),
                 "cpus": os.cpu_count(),
+                "load_average": [round(x, 2) for x in load],
             }
         )
     )
