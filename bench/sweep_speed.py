@@ -6,7 +6,8 @@ The slice: ``--trials`` trials taken at an even stride from the 11,250 trials of
 ``experiment=offline``'s training sweep (every push stepped to every offset of its grid), so it
 holds near and far offsets, weak and strong pushes. ``--parallel local``: joblib with
 ``n_jobs=1`` (in this process) and ``n_jobs=2`` (two worker processes); ``--parallel dask``: a
-``LocalCluster`` of 1 and of 2 worker processes (one thread each). Each setting is warmed up
+``LocalCluster`` of 1 and of 2 worker processes (one thread each; with a single worker joblib
+runs the batches in this process, as it does for ``n_jobs=1``). Each setting is warmed up
 first (workers started, simulations settled), then the slice is swept ``--repeats`` times with
 no results store; the median wall time gives trials/s. Peak resident memory (VmHWM) of this
 process and of its worker processes is printed, and the load average before and after (other

@@ -7,7 +7,7 @@ defaults:
   - controller: default
   - learner: none
   - push: single
-  - parallel: local
+  - parallel: local      # local (joblib processes) | dask (a dask.distributed cluster)
   - tracking: mlflow
   - experiment: trial
 
