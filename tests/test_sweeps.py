@@ -51,8 +51,12 @@ def _same(a: TrialResult, b: TrialResult) -> bool:
     ],
 )
 def test_a_blow_up_drops_the_workers_simulation(
-    compose_cfg: Callable[..., DictConfig], overrides: tuple[str, ...]
+    compose_cfg: Callable[..., DictConfig],
+    overrides: tuple[str, ...],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
     cfg = compose_cfg(*overrides)
     plain = OmegaConf.to_container(cfg, resolve=True)
     assert isinstance(plain, dict)
