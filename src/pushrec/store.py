@@ -21,9 +21,11 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import json
+import os
 import pickle
 import sqlite3
 import time
+import uuid
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -107,6 +109,33 @@ def open_store(cfg: DictConfig) -> TrialStore | None:
     return TrialStore(Path(str(cfg.cache.dir)) / "trials.sqlite")
 
 
+def _create(path: Path) -> None:
+    """Create an empty store at ``path`` atomically: nobody sees a file without its table.
+
+    The database is built under a temporary name and hard-linked into place, which fails if
+    another process got there first (its store is then used).
+    """
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex}")
+    db = sqlite3.connect(tmp)
+    try:
+        db.execute("PRAGMA journal_mode=WAL")  # kept in the file: every connection uses WAL
+        db.execute(
+            "CREATE TABLE trials (key TEXT PRIMARY KEY, outcome TEXT, result BLOB, created REAL)"
+        )
+        db.commit()
+    finally:
+        db.close()
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        pass
+    except OSError:  # no hard links on this file system: a plain rename, if still absent
+        if not path.exists():
+            tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def _locked(exc: sqlite3.OperationalError) -> bool:
     msg = str(exc).lower()
     return "locked" in msg or "busy" in msg
@@ -122,16 +151,11 @@ class TrialStore:
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        if not self.path.exists():
+            _create(self.path)
         # Autocommit mode: this class opens every write transaction itself (BEGIN IMMEDIATE).
         self._db = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
         self._db.execute(f"PRAGMA busy_timeout={int(BUSY_TIMEOUT_S * 1000)}")
-        self._retry(lambda: self._db.execute("PRAGMA journal_mode=WAL"))
-        self._write(
-            lambda db: db.execute(
-                "CREATE TABLE IF NOT EXISTS trials ("
-                "key TEXT PRIMARY KEY, outcome TEXT, result BLOB, created REAL)"
-            )
-        )
 
     def _retry(self, op: Callable[[], T]) -> T:
         pause = RETRY_PAUSE_S
