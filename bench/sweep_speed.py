@@ -9,9 +9,11 @@ holds near and far offsets, weak and strong pushes. ``--parallel local``: joblib
 ``LocalCluster`` of 1 and of 2 worker processes (one thread each; with a single worker joblib
 runs the batches in this process, as it does for ``n_jobs=1``). Each setting is warmed up
 first (workers started, simulations settled), then the slice is swept ``--repeats`` times with
-no results store; the median wall time gives trials/s. Peak resident memory (VmHWM) of this
-process and of its worker processes is printed, and the load average before and after (other
-work on the same cores lowers the ratio). Prints a table, then one JSON line.
+no results store; the median wall time gives trials/s, and the CPU time of this process and
+its workers per trial shows what parallelism costs apart from waiting for a core. Peak resident
+memory (VmHWM) of this process and of its worker processes is printed, and the load average
+before and after (other work on the same cores lowers the ratio). Prints a table, then one
+JSON line.
 """
 
 from __future__ import annotations
@@ -73,21 +75,35 @@ def worker_peaks() -> list[float]:
     return out
 
 
+def cpu_seconds() -> float:
+    """CPU time (user + system) used so far by this process and its live worker processes, s."""
+    total = 0.0
+    for p in [psutil.Process(), *psutil.Process().children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+        except psutil.NoSuchProcess:
+            continue
+        total += t.user + t.system
+    return total
+
+
 def measure(cfg: DictConfig, specs: list[TrialSpec], n_jobs: int, repeats: int) -> dict:
     """Warm up, then the median wall time of ``repeats`` sweeps of ``specs``."""
     batch = int(cfg.parallel.batch_size)
     with open_engine(cfg.parallel):
         map_trials(cfg, specs[: 2 * batch * n_jobs], n_jobs=n_jobs, batch_size=batch, desc="warm")
-        walls = []
+        walls, cpus = [], []
         for _ in range(repeats):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), cpu_seconds()
             map_trials(cfg, specs, n_jobs=n_jobs, batch_size=batch, desc=f"{n_jobs} workers")
             walls.append(time.perf_counter() - t)
+            cpus.append(cpu_seconds() - c)
         workers = worker_peaks()
     wall = statistics.median(walls)
     return {
         "trials_per_s": round(len(specs) / wall, 3),
         "median_wall_s": round(wall, 2),
+        "cpu_ms_per_trial": round(1000 * statistics.median(cpus) / len(specs), 1),
         "walls_s": [round(w, 2) for w in walls],
         "worker_peak_rss_mb": [round(m) for m in workers],
     }
@@ -130,7 +146,8 @@ def main() -> None:
     for w, r in rows.items():
         print(
             f"{w} worker{'s' if w > 1 else ' '}          {r['trials_per_s']:8.2f} trials/s  "
-            f"(median {r['median_wall_s']} s; worker peak RSS {r['worker_peak_rss_mb']} MiB)"
+            f"(median {r['median_wall_s']} s, {r['cpu_ms_per_trial']} CPU ms/trial; "
+            f"worker peak RSS {r['worker_peak_rss_mb']} MiB)"
         )
     print(f"ratio 2/1          {ratio:8.2f}")
     print(f"parent peak RSS    {parent:8.0f} MiB")
