@@ -27,6 +27,7 @@ from hydra.types import RunMode
 from hydra.utils import get_method
 from omegaconf import DictConfig, OmegaConf
 
+from pushrec.cluster import open_engine
 from pushrec.config import CONF_DIR, ConfigError, register, validate
 from pushrec.report import write_report
 from pushrec.tracking import Record, TrackingUnavailable, flatten, run_name, tracked
@@ -138,15 +139,18 @@ def _app(cfg: DictConfig) -> float | None:
     experiment = get_method(target)
     record: Record
     try:
-        with tracked(
-            cfg,
-            out_dir,
-            overrides=overrides,
-            sweep=sweep_overrides(sys.argv[1:]) if multirun else [],
-            command=command,
-            launched_by=launched_by,
-            choices=OmegaConf.to_container(hc.runtime.choices),  # type: ignore[arg-type]
-        ) as record:
+        with (
+            tracked(
+                cfg,
+                out_dir,
+                overrides=overrides,
+                sweep=sweep_overrides(sys.argv[1:]) if multirun else [],
+                command=command,
+                launched_by=launched_by,
+                choices=OmegaConf.to_container(hc.runtime.choices),  # type: ignore[arg-type]
+            ) as record,
+            open_engine(cfg.parallel),
+        ):  # one cluster per run
             extra = {"history": record.history} if _takes_history(experiment) else {}
             record.summary = experiment(cfg, out_dir, **extra)
             write_report(

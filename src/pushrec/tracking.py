@@ -232,6 +232,27 @@ def run_tags(
     return {k: v[:MAX_TAG] for k, v in tags.items()}
 
 
+@contextmanager
+def _creation_lock(uri: str) -> Iterator[None]:
+    """An exclusive file lock beside an embedded (SQLite) store while it is opened.
+
+    Two jobs of a multirun that start at once would otherwise both create its tables (or the
+    same experiment): one of them waits for the other instead.
+    """
+    prefix = "sqlite:///"
+    if not uri.startswith(prefix):
+        yield
+        return
+    import fcntl
+
+    with open(uri[len(prefix) :] + ".lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 class Tracker:
     """One MLflow run.
 
@@ -259,9 +280,10 @@ class Tracker:
 
         self.uri = _uri(uri)
         self.experiment = experiment
-        self.client = MlflowClient(tracking_uri=self.uri)
         try:
-            exp_id = self._experiment(experiment, artifact_root)
+            with _creation_lock(self.uri):  # concurrent multirun jobs: one creates, others wait
+                self.client = MlflowClient(tracking_uri=self.uri)
+                exp_id = self._experiment(experiment, artifact_root)
             self.experiment_id = exp_id
         except Exception as exc:  # any failure of the first contact: say where, and the way out
             reason = " ".join(str(exc).split())[:160]
