@@ -46,7 +46,8 @@ def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path)
     assert summary["outcome"] in ("stopped", "fell", "stepped", "timeout")
     for key in ("lipm_capture_point", "desired_step", "actual_step"):
         assert len(summary[key]) == 2
-    assert summary["push"] == {"force": 350.0, "angle_deg": 90.0, "duration": 0.05}
+    push = {"force": 350.0, "angle_deg": 90.0, "duration": 0.05, "impulse": 17.5}
+    assert summary["push"] == {**push, "delta_v": pytest.approx(17.5 / 28.84)}  # Δv = J/m
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for col in ("time", "phase", "com_x", "com_vel_y", "ankle_x", "cop_x", "tau_left_knee"):
         assert col in header
