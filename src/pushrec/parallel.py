@@ -148,6 +148,17 @@ def lost_message(
     )
 
 
+def _lookup(
+    store: TrialStore | None, keys: Sequence[str]
+) -> tuple[dict[str, TrialResult], set[str]]:
+    """The stored results among ``keys``, and those of the rest whose stored outcome was error."""
+    if store is None:
+        return {}, set()
+    found = store.get_many(keys)
+    missing = [k for k in keys if k not in found]
+    return found, store.errors(missing) if missing else set()
+
+
 def map_trials(
     cfg: DictConfig,
     specs: Sequence[TrialSpec],
@@ -174,9 +185,8 @@ def map_trials(
     assert isinstance(plain, dict)
     fingerprint = physics_fingerprint(cfg)
     keys = [trial_key(s, fingerprint) for s in specs]
-    found = store.get_many(keys) if store is not None else {}
+    found, errors = _lookup(store, keys)
     todo = [i for i, k in enumerate(keys) if k not in found]
-    errors = store.errors([keys[i] for i in todo]) if store is not None and todo else set()
     results: list[TrialResult | None] = [found.get(k) for k in keys]
     bar = tqdm(total=len(specs), desc=desc, unit="trial", dynamic_ncols=True, initial=len(found))
     stopped = sum(r.outcome == "stopped" for r in found.values())
@@ -214,3 +224,39 @@ def map_trials(
         reused=len(found),
         retried=len(errors),
     )
+
+
+class SequentialSweep:
+    """Trials one at a time in this process, through the same store as :func:`map_trials`.
+
+    For the on-line learning phase, whose every trial needs the learner as the previous trial
+    left it. ``simulated``, ``reused`` and ``retried`` count as :class:`Sweep` does.
+
+    Args:
+        cfg: the composed config.
+        store: the results store, or None.
+    """
+
+    def __init__(self, cfg: DictConfig, store: TrialStore | None) -> None:
+        self.sim = Simulation(cfg)
+        self.store = store
+        self.fingerprint = physics_fingerprint(cfg)
+        self.simulated = self.reused = self.retried = 0
+
+    def run(self, spec: TrialSpec, learner: Learner | None) -> TrialResult:
+        """The trial's stored result, or a fresh one (then stored)."""
+        key = trial_key(spec, self.fingerprint)
+        found, errors = _lookup(self.store, [key])
+        if key in found:
+            self.reused += 1
+            return found[key]
+        self.retried += len(errors)
+        result = self.sim.run(spec, learner=learner)
+        self.simulated += 1
+        if self.store is not None:
+            self.store.put_many([(key, result)])
+        return result
+
+    def close(self) -> None:
+        """Release the simulation."""
+        self.sim.close()

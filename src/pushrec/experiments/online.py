@@ -2,9 +2,10 @@
 
 Three phases: ``pre`` (learning off), ``learn`` (learning on: every trial is followed by the
 learner's ``update``, sequentially, as on a robot), ``post`` (learning off, the same pushes as
-``pre``). The frozen phases run on joblib workers; the pre phase runs on one worker beside the
-learning phase. Every trial goes through the results store, keyed by the learner's state, so a
-different memory is never served a cached trial and an interrupted stream resumes.
+``pre``). The frozen phases are sweeps on all workers (:func:`pushrec.parallel.map_trials`),
+the learning phase a sequential one (:class:`pushrec.parallel.SequentialSweep`); every trial
+goes through the results store, keyed by the learner's state, so a different memory is never
+served a cached trial and an interrupted stream resumes.
 """
 
 from __future__ import annotations
@@ -15,20 +16,18 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from joblib import Parallel, delayed
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import OnlineLearner, build, fingerprint, require, save_learner
 from pushrec.learners.rbf import RbfMemory
-from pushrec.parallel import Sweep, map_trials, run_batch
+from pushrec.parallel import SequentialSweep, Sweep, map_trials
 from pushrec.protocols import streams
 from pushrec.records import PushSpec, TrialResult, TrialSpec
-from pushrec.store import TrialStore, open_store, physics_fingerprint, trial_key
+from pushrec.store import TrialStore, open_store
 from pushrec.summary import write_summary
 from pushrec.tracking import History
-from pushrec.trial import Simulation
 
 
 def _learning_phase(
@@ -37,27 +36,17 @@ def _learning_phase(
     pushes: list[PushSpec],
     store: TrialStore | None,
     snapshots: list[int],
-) -> tuple[list[TrialResult], dict[int, Any], int, int]:
+) -> tuple[list[TrialResult], dict[int, Any], SequentialSweep]:
     """Sequential trials with updates; memory copies after the snapshot counts."""
     from tqdm import tqdm
 
-    sim = Simulation(cfg)
-    phys = physics_fingerprint(cfg)
-    results, shots, simulated, reused = [], {}, 0, 0
-    falls = 0
+    sweep = SequentialSweep(cfg, store)
+    results, shots, falls = [], {}, 0
     bar = tqdm(pushes, desc="learn", unit="trial", dynamic_ncols=True)
     try:
         for i, p in enumerate(bar, start=1):
             spec = TrialSpec(push=p, offset=None, learner_key=fingerprint(learner))
-            key = trial_key(spec, phys)
-            cached = store.get_many([key]).get(key) if store is not None else None
-            if cached is None:
-                r = sim.run(spec, learner=learner)
-                simulated += 1
-                if store is not None:
-                    store.put_many([(key, r)])
-            else:
-                r, reused = cached, reused + 1
+            r = sweep.run(spec, learner)
             learner.update(r)
             results.append(r)
             falls += r.outcome != "stopped"
@@ -65,8 +54,8 @@ def _learning_phase(
                 shots[i] = np.array(learner.weights, copy=True)
             bar.set_postfix(failures=falls)
     finally:
-        sim.close()
-    return results, shots, simulated, reused
+        sweep.close()
+    return results, shots, sweep
 
 
 def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> dict[str, Any]:
@@ -88,50 +77,31 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     par = cfg.parallel
-    plain = OmegaConf.to_container(cfg, resolve=True)
-    try:
-        initial = fingerprint(learner)
-        pre_specs = [TrialSpec(push=p, offset=None, learner_key=initial) for p in pushes["pre"]]
-        # The pre phase needs no learning: one worker runs it beside the learning phase.
-        phys = physics_fingerprint(cfg)
-        keys = [trial_key(s, phys) for s in pre_specs]
-        found = store.get_many(keys) if store is not None else {}
-        todo = [i for i, k in enumerate(keys) if k not in found]
-        batches = [
-            todo[i : i + int(par.batch_size)] for i in range(0, len(todo), int(par.batch_size))
-        ]
-        frozen = pickle_copy(learner)
-        pre_jobs = Parallel(n_jobs=1, return_as="generator")(
-            delayed(run_batch)(plain, phys, [pre_specs[i] for i in b], frozen) for b in batches
-        )
-        learn_results, shots, l_sim, l_reused = _learning_phase(
-            cfg, learner, pushes["learn"], store, [int(x) for x in cfg.online.snapshots]
-        )
-        pre_results: list[TrialResult | None] = [found.get(k) for k in keys]
-        for b, out in zip(batches, pre_jobs, strict=True):
-            for i, r in zip(b, out, strict=True):
-                pre_results[i] = r
-            if store is not None:
-                store.put_many((keys[i], r) for i, r in zip(b, out, strict=True))
-        retried = len(store.errors([keys[i] for i in todo])) if store is not None else 0
-        pre = Sweep(results=pre_results, simulated=len(todo), reused=len(found), retried=retried)  # type: ignore[arg-type]
-        final = fingerprint(learner)
-        post = map_trials(
+
+    def frozen_phase(phase: str) -> Sweep:
+        """A phase with learning off: the learner as it is now, on every worker."""
+        key = fingerprint(learner)
+        return map_trials(
             cfg,
-            [TrialSpec(push=p, offset=None, learner_key=final) for p in pushes["post"]],
+            [TrialSpec(push=p, offset=None, learner_key=key) for p in pushes[phase]],
             n_jobs=int(par.n_jobs),
             batch_size=int(par.batch_size),
             store=store,
             learner=learner,
-            desc="post",
+            desc=phase,
         )
+
+    try:
+        pre = frozen_phase("pre")
+        learn_results, shots, learning = _learning_phase(
+            cfg, learner, pushes["learn"], store, [int(x) for x in cfg.online.snapshots]
+        )
+        post = frozen_phase("post")
     finally:
         if store is not None:
             store.close()
     save_learner(learner, out_dir)
-    summary = _summary(
-        cfg, pre, learn_results, l_sim, l_reused, post, learner, time.time() - t_start
-    )
+    summary = _summary(cfg, pre, learn_results, learning, post, learner, time.time() - t_start)
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
     every = pre.results + learn_results + post.results
     write_summary(out_dir, summary)
@@ -150,13 +120,6 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
     return summary
 
 
-def pickle_copy(obj: Any) -> Any:
-    """A deep, independent copy (the frozen learner sent to workers)."""
-    import pickle
-
-    return pickle.loads(pickle.dumps(obj, protocol=4))
-
-
 def _rate(results: list[TrialResult]) -> float:
     return float(np.mean([r.outcome == "stopped" for r in results])) if results else float("nan")
 
@@ -165,8 +128,7 @@ def _summary(
     cfg: DictConfig,
     pre: Sweep,
     learn: list[TrialResult],
-    l_sim: int,
-    l_reused: int,
+    learning: SequentialSweep,
     post: Sweep,
     learner: Any,
     wall: float,
@@ -183,9 +145,10 @@ def _summary(
         "learning.trials": len(learn),
         "learning.falls": sum(r.outcome != "stopped" for r in learn),
         "learning.success_rate": _rate(learn),
-        "learning.simulated": l_sim,
+        "learning.simulated": learning.simulated,
         "learning.errors": sum(r.outcome == "error" for r in learn),
-        "learning.reused": l_reused,
+        "learning.reused": learning.reused,
+        "learning.retried": learning.retried,
         "post.trials": len(post.results),
         "post.success_rate": _rate(post.results),
         "post.simulated": post.simulated,
