@@ -145,3 +145,12 @@ def test_the_test_backend_is_composed_and_overridable(compose_cfg: Callable) -> 
     assert cfg.backend._target_.endswith("MujocoBackend")  # training stays on MuJoCo
     same = compose_cfg("experiment=offline_smoke")
     assert offline_test_config(same) is same
+
+
+@pytest.mark.slow
+def test_a_trial_does_not_depend_on_the_trial_before(backend_sim: Simulation) -> None:
+    spec = TrialSpec(push=PushSpec(*ORDINARY, 0.05), offset=(0.0, 0.0))
+    first = backend_sim.run(spec).summary()
+    for force, angle in ((350.0, 0.0), (150.0, 90.0), (450.0, 300.0)):  # end in other states
+        backend_sim.run(TrialSpec(push=PushSpec(force, angle, 0.05), offset=(0.0, 0.0)))
+        assert backend_sim.run(spec).summary() == first, (force, angle)

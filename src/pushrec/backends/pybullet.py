@@ -68,27 +68,47 @@ class PybulletBackend(SimulatorClock):
     ) -> None:
         super().__init__(robot, timestep)
         self.desc = robot
-        c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
-        self.client = c
-        c.setGravity(0.0, 0.0, -gravity)
-        c.setTimeStep(timestep)
-        c.setPhysicsEngineParameter(numSolverIterations=solver_iterations, erp=erp, contactERP=erp)
+        self._world = {"gravity": gravity, "iterations": solver_iterations, "erp": erp}
+        self._restitution = restitution
+        self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
+        self._urdf = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
+        self._urdf.write_text(urdf.to_urdf(robot))
+        self._snapshots = 0
+        self._build_world()
+        self._torso_com = np.asarray(robot.link(rb.TORSO).com, dtype=float)
+        # The controllers' model: the same description, compiled by MuJoCo, never stepped.
+        self.model = compile_model(robot, timestep=timestep, gravity=gravity, floor=False)
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self.model.dof_armature[:] = 0.0  # URDF has no rotor inertia: the model matches the plant
+        self.data = mujoco.MjData(self.model)
+        self.view = ModelView(self.model, self.data)
+        self._synced_at = -1
+
+    def _build_world(self) -> None:
+        """Floor and robot in an empty world, with every engine and contact setting."""
+        c, robot, w = self.client, self.desc, self._world
+        restitution = self._restitution
+        c.setGravity(0.0, 0.0, -w["gravity"])
+        c.setTimeStep(self.timestep)
+        c.setPhysicsEngineParameter(
+            numSolverIterations=w["iterations"], erp=w["erp"], contactERP=w["erp"]
+        )
         friction = robot.cfg.friction
         plane = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
         c.changeDynamics(plane, -1, lateralFriction=friction, restitution=restitution)
         g_floor, m_floor = rb.COLLISION[rb.FLOOR]
         c.setCollisionFilterGroupMask(plane, -1, g_floor, m_floor)
         self.plane = plane
-        self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
-        path = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
-        path.write_text(urdf.to_urdf(robot))
         flags = (
             pybullet.URDF_USE_INERTIA_FROM_FILE
             | pybullet.URDF_USE_SELF_COLLISION
             | pybullet.URDF_MAINTAIN_LINK_ORDER
             | pybullet.URDF_USE_IMPLICIT_CYLINDER  # the exact cylinder, not a mesh hull
         )
-        self.body = c.loadURDF(str(path), [0, 0, 1], [0, 0, 0, 1], useFixedBase=False, flags=flags)
+        self.body = c.loadURDF(
+            str(self._urdf), [0, 0, 1], [0, 0, 0, 1], useFixedBase=False, flags=flags
+        )
         names = rb.joint_names()
         by_name = {
             c.getJointInfo(self.body, j)[1].decode(): j for j in range(c.getNumJoints(self.body))
@@ -116,14 +136,6 @@ class PybulletBackend(SimulatorClock):
         c.setJointMotorControlArray(
             self.body, self.joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self.joints)
         )
-        self._torso_com = np.asarray(robot.link(rb.TORSO).com, dtype=float)
-        # The controllers' model: the same description, compiled by MuJoCo, never stepped.
-        self.model = compile_model(robot, timestep=timestep, gravity=gravity, floor=False)
-        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        self.model.dof_armature[:] = 0.0  # URDF has no rotor inertia: the model matches the plant
-        self.data = mujoco.MjData(self.model)
-        self.view = ModelView(self.model, self.data)
-        self._synced_at = -1
 
     # --- set-up -----------------------------------------------------------------------------
     def set_configuration(self, base_pos: np.ndarray, base_quat: np.ndarray, q: np.ndarray) -> None:
@@ -146,13 +158,25 @@ class PybulletBackend(SimulatorClock):
         self._synced_at = -1
 
     def snapshot(self) -> np.ndarray:
-        """A saved PyBullet world state (its id) and the step counter."""
-        sid = self.client.saveState()
-        return np.array([float(sid), float(self.steps)])
+        """The PyBullet world saved to a file (its number) and the step counter."""
+        number = self._snapshots
+        self._snapshots += 1
+        self.client.saveBullet(str(self._snapshot_file(number)))
+        return np.array([float(number), float(self.steps)])
+
+    def _snapshot_file(self, number: int) -> Path:
+        return Path(self._dir.name) / f"snapshot-{number}.bullet"
 
     def restore(self, snap: np.ndarray) -> None:
-        """Return to a snapshot taken by :meth:`snapshot`."""
-        self.client.restoreState(stateId=int(snap[0]))
+        """Return to a snapshot taken by :meth:`snapshot`, in a freshly built world.
+
+        ``restoreState`` alone leaves the engine's contact caches as the last trial left them,
+        so a trial's result depended (in its fifth digit) on the trial before it: the world is
+        emptied and rebuilt first, so every trial starts from the same engine state.
+        """
+        self.client.resetSimulation()
+        self._build_world()
+        self.client.restoreState(fileName=str(self._snapshot_file(round(snap[0]))))
         self._after_reset(round(snap[1]))
 
     # --- stepping ---------------------------------------------------------------------------
