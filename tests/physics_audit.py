@@ -13,6 +13,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import pybullet
 
 from pushrec.backends.mujoco import MujocoBackend
 from pushrec.trial import Simulation
@@ -31,8 +32,11 @@ class _BulletRecorder:
         if name == "setJointMotorControlArray":
 
             def send(body: int, joints: list[int], mode: int, **kw: Any) -> Any:
-                self._audit.sent_torques = np.asarray(kw.get("forces", []), dtype=float)
-                self._audit.modes.add(mode)
+                forces = np.asarray(kw.get("forces", []), dtype=float)
+                if mode == pybullet.TORQUE_CONTROL:
+                    self._audit.sent_torques = forces
+                else:  # a motor switched on would move the joints by itself
+                    self._audit.motor_force = max(self._audit.motor_force, *np.abs(forces), 0.0)
                 return attr(body, joints, mode, **kw)
 
             return send
@@ -53,7 +57,9 @@ class PhysicsAudit:
 
     After a trial: ``outside``/``inside`` count the physics steps with an external force
     outside/inside ``window``; ``over`` the steps with an actuator beyond its limit;
-    ``forbidden`` the state resets or torque pokes sent during the trial (PyBullet);
+    ``forbidden`` the state resets or torque pokes sent during the trial and ``motor_force``
+    the largest force given to a PyBullet position or velocity motor (restoring a snapshot
+    switches the default motors off, with force 0);
     ``impulse`` (3,) the time integral of floor contact force + push; ``duration`` the time
     the audit saw.
     """
@@ -62,7 +68,7 @@ class PhysicsAudit:
         self.sim, self.window = sim, window
         self.outside = self.inside = self.over = 0
         self.forbidden: list[str] = []
-        self.modes: set[int] = set()
+        self.motor_force = 0.0  # N·m, the largest force allowed to a PyBullet motor
         self.sent_torques = np.zeros(12)
         self.step_push = np.zeros(3)
         self.impulse = np.zeros(3)

@@ -198,13 +198,12 @@ def test_learned_on_mujoco_tested_on_pybullet(tmp_path: Path) -> None:
         pushrec(
             "experiment=offline_smoke",
             "test_backend=pybullet",
-            "test_backend.solver_iterations=60",  # an override reaches the test backend
             f"cache.dir={tmp_path}/cache",
             "tracking=none",
             f"hydra.run.dir={tmp_path}/x",
         )
     )
     assert s["test.backend"] == "PybulletBackend"
-    assert s["test.backend_config"]["solver_iterations"] == 60
+    assert s["test.backend_config"]["erp"] == 0.05  # the resolved test backend is recorded
     assert s["test.simulated"] == 2 * s["test.trials"]  # nothing from MuJoCo was re-used
     assert s["test.lipm.errors"] == s["test.learned.errors"] == 0

@@ -50,7 +50,6 @@ def first(
 def test_no_external_force_outside_the_push_and_torques_within_limits(
     backend_sim: Simulation,
 ) -> None:
-    import pybullet
 
     sim = backend_sim
     t_push = sim.t0 + float(sim.cfg.trial.push_start)
@@ -64,7 +63,7 @@ def test_no_external_force_outside_the_push_and_torques_within_limits(
     assert audit.inside == 50  # 0.05 s at 1 ms
     assert audit.over == 0
     assert audit.forbidden == []  # no state reset or torque poke reached PyBullet mid-trial
-    assert audit.modes <= {pybullet.TORQUE_CONTROL}  # torques only, no position servos
+    assert audit.motor_force == 0.0  # torques only: PyBullet's own motors stay off
 
 
 # Recoveries that stop. In failed crossing steps the legs flail at their torque limits and the
