@@ -22,6 +22,7 @@ def options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
 
 
+@pytest.mark.slow  # composes every option of every group: seconds
 @pytest.mark.parametrize(
     "group", ["backend", "robot", "controller", "learner", "push", "experiment"]
 )

@@ -141,6 +141,7 @@ def offsets(learner: Learner, seed: int = 9) -> np.ndarray:
 # --- abilities -----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # builds and fits every configured learner
 def test_every_configured_learner_has_its_stated_abilities(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
@@ -218,6 +219,7 @@ ROUND_TRIPS = [
 ]
 
 
+@pytest.mark.slow  # fits a GP and kNN per case
 @pytest.mark.parametrize(("name", "how"), ROUND_TRIPS)
 def test_a_saved_and_loaded_learner_gives_exactly_the_same_offsets(
     compose_cfg: Callable[..., DictConfig], tmp_path: Path, name: str, how: str

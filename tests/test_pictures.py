@@ -33,6 +33,8 @@ from pushrec.trial import Simulation
 from pushrec.video import VideoRecorder
 from tests.conftest import BACKENDS, pushrec, run_dir, simulation
 
+pytestmark = pytest.mark.slow  # renders frames and simulates trials
+
 
 @pytest.fixture(scope="module")
 def desc(compose_cfg: Callable[..., DictConfig]) -> rb.RobotDescription:

@@ -17,6 +17,8 @@ from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, physics_fingerprint, trial_key
 from tests.conftest import pushrec, summary_of
 
+pytestmark = pytest.mark.slow  # concurrent writer processes
+
 SPEC = TrialSpec(
     push=PushSpec(force=250.0, angle_deg=90.0, duration=0.05, point=(0.0, 0.0, 0.0)),
     offset=(0.0, 0.0),

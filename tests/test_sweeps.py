@@ -22,6 +22,8 @@ from pushrec.store import physics_fingerprint
 from pushrec.trial import Simulation
 from tests.conftest import pushrec, run_dir, summary_of
 
+pytestmark = pytest.mark.slow  # worker processes, Dask clusters, simulated trials
+
 SMOKE = ("experiment=offline_smoke", "tracking=none")
 TRAIN_TRIALS = 100  # offline_smoke: 4 training pushes × a 5 × 5 grid
 
