@@ -35,6 +35,7 @@ def test_every_option_of_every_group_composes(
         OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
 
 
+@pytest.mark.slow  # composes and builds every learner
 @pytest.mark.parametrize("name", options("learner"))
 def test_every_learner_instantiates(compose_cfg: Callable[..., DictConfig], name: str) -> None:
     learner = build(compose_cfg(f"learner={name}").learner)

@@ -29,6 +29,8 @@ from pushrec.learners.base import (
 from pushrec.learners.files import LearnerFileError
 from pushrec.records import DecisionState, OffsetSample, TrialResult
 
+pytestmark = pytest.mark.slow  # builds, fits and saves the configured learners
+
 ROOT = Path(__file__).resolve().parents[1]
 LEARNERS = sorted(p.stem for p in (ROOT / "conf" / "learner").glob("*.yaml"))
 ABILITIES = {  # what each configured learner can do, stated here so a change shows up
@@ -154,6 +156,7 @@ def test_every_configured_learner_has_its_stated_abilities(
         assert learner.file_suffix == SUFFIX[name]
 
 
+@pytest.mark.slow  # builds the configured learners
 def test_require_names_the_learner_and_the_missing_ability(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
@@ -276,6 +279,7 @@ def bad_files(tmp_path: Path, name: str, own: Path, other: Path) -> dict[str, Pa
 OTHER = {"none": "cubic", "cubic": "none", "gp": "knn", "knn": "gp", "rbf": "cubic"}
 
 
+@pytest.mark.slow  # builds every learner and writes every kind of bad file
 @pytest.mark.parametrize("name", LEARNERS)
 def test_a_file_that_is_not_a_learner_of_the_configured_kind_fails_at_load(
     compose_cfg: Callable[..., DictConfig], tmp_path: Path, name: str

@@ -38,6 +38,8 @@ from pushrec.tracking import (
 )
 from tests.conftest import pushrec, run_dir
 
+pytestmark = pytest.mark.slow  # composes configs and opens MLflow stores
+
 FIGURES = ("fig2_capture_grid.png", "fig3_offset_fit.png", "fig4_stopping_error.png")
 INSTALL_CHROMIUM = "sudo apt-get install -y chromium  (or: bash scripts/install-system-deps.sh)"
 CHROMIUM_FLAGS = (
