@@ -58,21 +58,7 @@ def step_reach(angles_deg: np.ndarray, ctrl: ControllerConfig, robot: RobotConfi
     half = np.array([robot.foot_length / 2, robot.foot_width / 2])
     keep = (np.zeros(2), 2 * half + sw.foot_clearance)
     start = np.array([0.0, 2 * half[1] + sw.foot_clearance, robot.foot_thickness])
-    swing = SwingTrajectory(
-        t0=0.0,
-        start=start,
-        target_xy=start[:2],
-        duration=sw.duration,
-        clearance=sw.clearance,
-        depth=sw.depth,
-        rise_fraction=sw.rise_fraction,
-        travel_fraction=sw.travel_fraction,
-        keep_out=keep,
-        crossing_distance=sw.crossing_distance,
-        crossing_x_fraction=sw.crossing_x_fraction,
-        retarget_tolerance=sw.retarget_tolerance,
-        max_step=sw.max_step,
-    )
+    swing = SwingTrajectory.from_config(sw, t0=0.0, start=start, target_xy=start[:2], keep_out=keep)
     cop_half = (half[0] - ctrl.balance.cop_margin, half[1] - ctrl.balance.cop_margin)
     out = []
     for phi in np.atleast_1d(np.asarray(angles_deg, dtype=float)):

@@ -117,21 +117,8 @@ class SteppingControlSystem:
     def _trajectory(
         self, t: float, start: np.ndarray, target: np.ndarray, keep: tuple[np.ndarray, np.ndarray]
     ) -> SwingTrajectory:
-        sw = self.cfg.swing
-        return SwingTrajectory(
-            t0=t,
-            start=start,
-            target_xy=target,
-            duration=sw.duration,
-            clearance=sw.clearance,
-            depth=sw.depth,
-            rise_fraction=sw.rise_fraction,
-            travel_fraction=sw.travel_fraction,
-            keep_out=keep,
-            crossing_distance=sw.crossing_distance,
-            crossing_x_fraction=sw.crossing_x_fraction,
-            retarget_tolerance=sw.retarget_tolerance,
-            max_step=sw.max_step,
+        return SwingTrajectory.from_config(
+            self.cfg.swing, t0=t, start=start, target_xy=target, keep_out=keep
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pushrec.backends.base import FootState
-from pushrec.config import FootTaskConfig
+from pushrec.config import FootTaskConfig, SwingConfig
 from pushrec.controllers.kinematics import rot_z, rotvec
 
 
@@ -110,6 +110,33 @@ class SwingTrajectory:
         self._y_hold = self._y
         self._t_side = t0
         self.retarget(t0, target_xy)
+
+    @classmethod
+    def from_config(
+        cls,
+        sw: SwingConfig,
+        *,
+        t0: float,
+        start: np.ndarray,
+        target_xy: np.ndarray,
+        keep_out: tuple[np.ndarray, np.ndarray],
+    ) -> SwingTrajectory:
+        """A swing with the timing, heights and crossing rule of ``controller.swing``."""
+        return cls(
+            t0=t0,
+            start=start,
+            target_xy=target_xy,
+            duration=sw.duration,
+            clearance=sw.clearance,
+            depth=sw.depth,
+            rise_fraction=sw.rise_fraction,
+            travel_fraction=sw.travel_fraction,
+            keep_out=keep_out,
+            crossing_distance=sw.crossing_distance,
+            crossing_x_fraction=sw.crossing_x_fraction,
+            retarget_tolerance=sw.retarget_tolerance,
+            max_step=sw.max_step,
+        )
 
     def _forbidden(self, rel: np.ndarray) -> bool:
         """Whether the swing foot cannot land here (``rel``: relative to the support sole).
