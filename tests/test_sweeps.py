@@ -157,7 +157,7 @@ def _kill_a_worker_mid_sweep(args: list[str], db: Path) -> tuple[subprocess.Pope
     try:
         while time.time() < deadline and proc.poll() is None and rows < 20:
             rows = _rows(db)
-            time.sleep(0.1)
+            time.sleep(0.1)  # polling the store while the sweep runs (bounded by the deadline)
         workers = _workers(proc.pid)
         assert workers and proc.poll() is None, f"no worker to kill ({rows} rows stored)"
         os.kill(workers[0].pid, signal.SIGKILL)

@@ -463,7 +463,7 @@ def _wait_healthy(url: str, proc: subprocess.Popen, timeout: float) -> None:
                 if r.status == 200:
                     return
         except OSError:
-            time.sleep(0.5)
+            time.sleep(0.5)  # polling until the server answers (bounded by the deadline)
     raise AssertionError(f"mlflow server at {url} did not answer in {timeout} s")
 
 
