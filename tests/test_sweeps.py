@@ -65,7 +65,7 @@ def test_a_blow_up_in_a_batch_leaves_the_next_trial_exact(
     assert isinstance(plain, dict)
     fp = physics_fingerprint(cfg)
     blown, after = parallel.run_batch(plain, fp, [_push(1e7), _push(250.0)], None)
-    assert blown.outcome == "error", blown  # the Simulation rebuilt its backend afterwards
+    assert blown.outcome == "error", blown
     fresh = Simulation(cfg)
     try:
         assert _same(after, fresh.run(_push(250.0)))  # exactly the fresh-process result

@@ -4,12 +4,11 @@ Workers are pure: each gets the resolved config (plain containers), a batch of
 :class:`~pushrec.trial.TrialSpec` and, for learned trials, the learner; it builds (once per
 process and thread, cached by the physics fingerprint) a settled
 :class:`~pushrec.trial.Simulation` and returns :class:`~pushrec.trial.TrialResult` objects. A
-trial that ends ``error`` (a numerical blow-up) rebuilds that simulation's backend (see
-:meth:`pushrec.trial.Simulation.run`), so a simulator that cannot be trusted after a blow-up is
-never reused. The workers are joblib's local processes or a Dask cluster (:mod:`pushrec.cluster`,
-``parallel=local|dask``); the parent alone writes the store, each batch as it arrives, in
-whatever order batches finish. Results come back in spec order whatever the engine and
-``n_jobs`` are.
+trial that ends ``error`` (a numerical blow-up) leaves nothing behind: every trial restores
+the settled state exactly (see :meth:`pushrec.trial.Simulation.run`). The workers are
+joblib's local processes or a Dask cluster (:mod:`pushrec.cluster`, ``parallel=local|dask``);
+the parent alone writes the store, each batch as it arrives, in whatever order batches finish.
+Results come back in spec order whatever the engine and ``n_jobs`` are.
 
 A worker process that dies (SIGKILL, out of memory) stops the sweep with
 :class:`SweepInterrupted`, which names the trials that were lost; every finished batch is
@@ -83,7 +82,7 @@ def run_batch(
 ) -> list[TrialResult]:
     """Worker: run ``specs`` on this process's settled simulation with ``learner``.
 
-    A trial that ends ``error`` leaves no trace: the simulation rebuilds its backend.
+    A trial that ends ``error`` leaves no trace: the next one restores the settled state.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     sim = _simulation(cfg, fingerprint)

@@ -108,12 +108,6 @@ class Simulation:
         self._t0 = self.backend.time
         return self.backend.snapshot()
 
-    def _rebuild(self) -> None:
-        """A fresh backend, settled again (deterministic: the same initial state)."""
-        self.backend.close()
-        self.backend = instantiate(self.cfg.backend, _partial_=True)(robot=self.desc)
-        self.initial = self._settle()
-
     @property
     def control_period(self) -> float:
         """Seconds between control ticks."""
@@ -146,15 +140,15 @@ class Simulation:
         no learner is pure LIPM (a zero offset).
         A numerical failure of the simulation (:class:`~pushrec.outcome.NumericalFailure`: a
         simulator instability flag, a non-finite state, a blow-up; or a singular solve) ends
-        the trial as ``error`` with its message, and the simulator is then rebuilt and settled
-        afresh, since a simulator is not trusted after a blow-up (a NaN can corrupt PyBullet's
-        broadphase). Any other exception is a bug, not a data point: it propagates.
+        the trial as ``error`` with its message; the next trial's ``restore`` returns the
+        simulator to exactly the settled state (MuJoCo's warning counters included; PyBullet in
+        a freshly built world), so nothing of the blow-up reaches it. Any other exception is a
+        bug, not a data point: it propagates.
         """
         try:
             return self._run(spec, learner, observer)
         except (NumericalFailure, np.linalg.LinAlgError, FloatingPointError) as exc:
             msg = f"{type(exc).__name__}: {exc}"
-            self._rebuild()
             return TrialResult(outcome="error", message=msg + "\n" + traceback.format_exc(limit=3))
 
     def _run(
