@@ -55,6 +55,19 @@ evaluate:
   oracle: false          # also sweep an offset grid per test push: what is possible at all
   oracle_grid: {n: null, span: null}  # null: the training grid's points per axis and span
   figure_push: [350.0, 0.0]     # [force N, direction deg] of the training push drawn in Fig. 2
+  # The test report per direction sector (summary test.sector.<name>.*): each the closed arc
+  # from start counter-clockwise to end (degrees, 90 = left); a direction on an edge goes to the
+  # first sector listed, so right is listed first: 225° and 315° are right (issue 11's
+  # [225°, 315°]), 45° forward, 135° left. The sectors must cover the circle without overlap.
+  sectors:
+    - {name: right, start: 225.0, end: 315.0}      # toward the stance side: the swing crosses
+    - {name: forward, start: 315.0, end: 45.0}
+    - {name: left, start: 45.0, end: 135.0}
+    - {name: backward, start: 135.0, end: 225.0}
+  force_bands:           # ... and per force band (summary test.band.<name>.*), [min, max] N
+    - {name: 150-250, min: 150.0, max: 250.0}
+    - {name: 300-400, min: 300.0, max: 400.0}
+    - {name: 450-550, min: 450.0, max: 550.0}
 
 filmstrip:
   frame_interval: 0.04   # s between frames (paper Fig. 1)

@@ -41,6 +41,8 @@ LAYERS: dict[str, int] = {
     "report": 8,
     "capture_bound": 8,
     "push_strength": 8,
+    "sectors": 8,
+    "capture_regions": 8,
     "experiments": 9,
     "cli": 10,
 }

@@ -20,3 +20,7 @@ test:
   forces: {min: 150.0, max: 550.0, count: 9}
   directions: 20
   first_direction: 0.0
+  random:                # a random test set beside the grid: push.test.random.enabled=true
+    enabled: false       # forces uniform in [forces.min, forces.max], directions uniform over
+    count: 180           # a full turn [first_direction, first_direction + 360), its own seed
+    seed: 11

@@ -17,3 +17,7 @@ test:
   forces: {min: 150.0, max: 350.0, count: 2}
   directions: 4
   first_direction: 0.0
+  random:                # a random test set beside the grid: push.test.random.enabled=true
+    enabled: false       # forces uniform in [forces.min, forces.max], directions uniform over
+    count: 8             # a full turn [first_direction, first_direction + 360), its own seed
+    seed: 11

@@ -212,6 +212,22 @@ class PushGridConfig:
 
 
 @dataclass
+class RandomTestConfig:
+    """A random test set beside the test grid: forces and directions uniform over its ranges."""
+
+    enabled: bool = MISSING
+    count: int = MISSING  # pushes
+    seed: int = MISSING  # its own seed (numpy SeedSequence)
+
+
+@dataclass
+class OfflineTestConfig(PushGridConfig):
+    """The off-line test grid, and the random test set drawn over the same ranges."""
+
+    random: RandomTestConfig = field(default_factory=RandomTestConfig)
+
+
+@dataclass
 class OfflineProtocolConfig:
     """The paper's off-line protocol (§IV-B).
 
@@ -222,7 +238,7 @@ class OfflineProtocolConfig:
     point: list[float] = MISSING  # m, torso frame, relative to the torso CoM
     train: PushGridConfig = field(default_factory=PushGridConfig)
     offsets: GridConfig = field(default_factory=lambda: GridConfig())
-    test: PushGridConfig = field(default_factory=PushGridConfig)
+    test: OfflineTestConfig = field(default_factory=OfflineTestConfig)
 
 
 @dataclass
@@ -357,6 +373,14 @@ class Fig1Config:
 
 
 @dataclass
+class GridSheetConfig:
+    """``experiment=grid_sheet``: one push force, the capture regions of several directions."""
+
+    directions: list[float] = MISSING  # degrees, one panel each
+    columns: int = MISSING  # panels per row
+
+
+@dataclass
 class ExperimentConfig:
     """Which experiment runs."""
 
@@ -409,12 +433,32 @@ class OracleGridConfig:
 
 
 @dataclass
+class SectorConfig:
+    """A sector of push directions: the closed arc from ``start`` counter-clockwise to ``end``."""
+
+    name: str = MISSING
+    start: float = MISSING  # degrees from the forward axis
+    end: float = MISSING  # degrees
+
+
+@dataclass
+class ForceBandConfig:
+    """A band of push forces, [min, max] inclusive."""
+
+    name: str = MISSING
+    min: float = MISSING  # N
+    max: float = MISSING  # N
+
+
+@dataclass
 class EvaluateConfig:
     """Test-time options of the learning experiments."""
 
     oracle: bool = MISSING
     oracle_grid: OracleGridConfig = field(default_factory=lambda: OracleGridConfig())
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
+    sectors: list[SectorConfig] = MISSING  # a direction on an edge goes to the first listed
+    force_bands: list[ForceBandConfig] = MISSING  # a push may be in several bands, or none
 
 
 @dataclass
@@ -434,6 +478,7 @@ class Config:
     grid: Optional[GridConfig] = None  # noqa: UP045 - set by experiment=grid
     online: Optional[OnlineConfig] = None  # noqa: UP045 - set by experiment=online
     fig1: Optional[Fig1Config] = None  # noqa: UP045 - set by experiment=fig1
+    grid_sheet: Optional[GridSheetConfig] = None  # noqa: UP045 - set by experiment=grid_sheet
     record: bool = MISSING
     render: Any = MISSING  # false | true (film strip) | video (OmegaConf has no bool|str union)
     objective: Optional[str] = MISSING  # noqa: UP045 - summary key returned to a sweeper
@@ -505,6 +550,8 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             (f"push.{grid}.first_direction", _is_number, "a finite number of degrees"),
         )
     ),
+    ("push.test.random.count", lambda x: x >= 1, "a whole number of pushes >= 1"),
+    ("grid_sheet.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
     ("push.offsets.span", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
     ("push.forces.min", lambda x: _is_number(x) and x >= 0, "a finite number of newtons >= 0"),

@@ -1,6 +1,7 @@
 """Measures over sets of trials.
 
-Stop counts, mean squared stopping error, capture regions, paired tests (exact McNemar).
+Stop counts, mean and median squared stopping error, desired-to-actual step errors, capture
+regions (at the desired and at the actual step locations), paired tests (exact McNemar).
 """
 
 from __future__ import annotations
@@ -34,14 +35,75 @@ def no_stance(results: Sequence[TrialResult]) -> int:
     return sum(not np.isfinite(r.stopping_error) for r in results)
 
 
+def median_sq_stopping_error(results: Sequence[TrialResult]) -> float:
+    """Median over trials of E² (J²/kg²), trials without a stopping stance left out."""
+    e = np.array([r.stopping_error for r in results], dtype=float)
+    e = e[np.isfinite(e)]
+    return float(np.median(e**2)) if len(e) else float("nan")
+
+
+def step_errors(results: Sequence[TrialResult]) -> np.ndarray:
+    """Per trial, the distance from the final desired step location to the touchdown, m.
+
+    The desired location is the calculator's last answer (``TrialResult.desired_step``, the
+    query that fixed the step); the actual one the swing sole's centre at touchdown
+    (``actual_step``). NaN for a trial without either (a fall before touchdown).
+    """
+    out = np.full(len(results), np.nan)
+    for i, r in enumerate(results):
+        if np.all(np.isfinite(r.actual_step)) and np.all(np.isfinite(r.desired_step)):
+            out[i] = float(np.linalg.norm(r.actual_step - r.desired_step))
+    return out
+
+
 def step_error_mean(results: Sequence[TrialResult]) -> float:
     """Mean distance between desired and actual step location, m (paper §VI-A)."""
-    d = [
-        float(np.linalg.norm(r.actual_step - r.desired_step))
-        for r in results
-        if np.all(np.isfinite(r.actual_step)) and np.all(np.isfinite(r.desired_step))
-    ]
-    return float(np.mean(d)) if d else float("nan")
+    d = step_errors(results)
+    d = d[np.isfinite(d)]
+    return float(np.mean(d)) if len(d) else float("nan")
+
+
+def step_error_max(results: Sequence[TrialResult]) -> float:
+    """Largest distance between desired and actual step location, m."""
+    d = step_errors(results)
+    d = d[np.isfinite(d)]
+    return float(np.max(d)) if len(d) else float("nan")
+
+
+def grid_cell(point: np.ndarray, centre: np.ndarray, n: int, span: float) -> tuple[int, int] | None:
+    """The cell of an ``n × n`` offset grid (±``span`` m around ``centre``) that holds ``point``.
+
+    Each grid point owns the square of one grid spacing centred on it (edges go to the higher
+    index); a point outside every square, or a non-finite one, has no cell (None). A 1 × 1
+    grid is one cell that holds every finite point.
+    """
+    if not np.all(np.isfinite(point)):
+        return None
+    if n == 1:
+        return (0, 0)
+    h = 2.0 * span / (n - 1)
+    rel = np.asarray(point, dtype=float)[:2] - np.asarray(centre, dtype=float)[:2]
+    idx = np.floor((rel + span) / h + 0.5).astype(int)
+    if np.any(idx < 0) or np.any(idx > n - 1):
+        return None
+    return (int(idx[0]), int(idx[1]))
+
+
+def capture_cells(
+    results: Sequence[TrialResult], centre: np.ndarray, n: int, span: float
+) -> set[tuple[int, int]]:
+    """Capture points counted at the actual step locations: cells that hold a stopped touchdown.
+
+    A controller that lands where it likes does not earn capture points: trials that ask for
+    different offsets but land in one cell count once, and a landing off the grid not at all.
+    ``centre`` is the grid's centre (the LIPM capture point of the push's zero-offset trial),
+    ``n`` and ``span`` the offset grid's points per axis and half-width (m).
+    """
+    cells = set()
+    for r in results:
+        if r.outcome == "stopped" and (c := grid_cell(r.actual_step, centre, n, span)) is not None:
+            cells.add(c)
+    return cells
 
 
 def capture_centroid(offsets: np.ndarray, results: Sequence[TrialResult]) -> np.ndarray | None:

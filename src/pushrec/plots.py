@@ -39,13 +39,46 @@ def capture_grid_figure(
 ) -> Path:
     """Fig. 2: the outcome of stepping to every offset of one push's grid.
 
-    Pink circles: capture points. Elsewhere, from each desired step location, a red arrow shows
-    the support ankle → CoM vector and a green one the CoM velocity at the
+    Pink circles: capture points at the desired step locations; a black dot joined to each by
+    a thin line: where that step actually landed. Elsewhere, from each desired step location, a
+    red arrow shows the support ankle → CoM vector and a green one the CoM velocity at the
     top of stance, scaled by ``position_scale`` and ``velocity_scale`` (s) so that neighbours'
     arrows stay apart. The black-and-white target is the CoM's ground projection at the (last)
     query, the blue rectangle the stance foot, the cross the LIPM capture point (grid centre).
     """
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    draw_capture_grid(
+        ax,
+        results,
+        lipm_point=lipm_point,
+        decision_com=decision_com,
+        stance_foot=stance_foot,
+        foot_size=foot_size,
+        position_scale=position_scale,
+        velocity_scale=velocity_scale,
+    )
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="best", fontsize=7)
+    return _save(fig, path)
+
+
+def draw_capture_grid(
+    ax: Any,
+    results: Sequence[TrialResult],
+    *,
+    lipm_point: np.ndarray,
+    decision_com: np.ndarray,
+    stance_foot: np.ndarray,
+    foot_size: tuple[float, float],
+    position_scale: float = 0.5,
+    velocity_scale: float = 0.05,
+    arrows: bool = True,
+) -> None:
+    """One capture grid on the axes ``ax`` (see :func:`capture_grid_figure`).
+
+    No title and no legend are drawn, only labelled; ``arrows=False`` leaves out the
+    top-of-stance arrows.
+    """
     length, width = foot_size
     ax.add_patch(
         Rectangle(
@@ -62,9 +95,14 @@ def capture_grid_figure(
         p = r.desired_step
         if r.outcome == "stopped":
             ax.plot(*p, "o", ms=11, color="hotpink", mec="k", mew=0.5)
+            if np.all(np.isfinite(r.actual_step)):
+                q = r.actual_step
+                ax.plot([p[0], q[0]], [p[1], q[1]], "-", color="k", lw=0.6)
+                ax.plot(*q, "o", ms=2.5, color="k")
             continue
         ax.plot(*p, markers.get(r.outcome, "."), ms=3, color="0.4")
-        if np.all(np.isfinite(r.top_of_stance_com)) and np.all(np.isfinite(r.actual_step)):
+        finite = np.all(np.isfinite(r.top_of_stance_com)) and np.all(np.isfinite(r.actual_step))
+        if arrows and finite:
             rel = (r.top_of_stance_com[:2] - r.actual_step) * position_scale
             vel = r.top_of_stance_com_vel[:2] * velocity_scale
             ax.arrow(*p, *rel, color="red", width=0.002, head_width=0.01, length_includes_head=True)
@@ -75,17 +113,66 @@ def capture_grid_figure(
     ax.plot(*decision_com[:2], "o", ms=7, color="w")
     ax.plot(*decision_com[:2], "o", ms=3, color="k")
     ax.plot(*lipm_point, "+", ms=14, color="k", mew=1.5)
-    ax.plot([], [], "o", color="hotpink", mec="k", label="capture point")
-    ax.plot([], [], "-", color="red", label=f"top of stance: ankle → CoM × {position_scale:g}")
-    ax.plot([], [], "-", color="green", label=f"top of stance: CoM velocity × {velocity_scale:g} s")
+    ax.plot([], [], "o", color="hotpink", mec="k", label="capture point (desired step)")
+    ax.plot([], [], "o-", ms=2.5, color="k", lw=0.6, label="its actual step")
+    if arrows:
+        ax.plot([], [], "-", color="red", label=f"top of stance: ankle → CoM × {position_scale:g}")
+        ax.plot(
+            [], [], "-", color="green", label=f"top of stance: CoM velocity × {velocity_scale:g} s"
+        )
     ax.plot([], [], "+", color="k", label="LIPM capture point")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, forward)")
     ax.set_ylabel("y (m, left)")
-    ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=7)
-    return _save(fig, path)
+
+
+def capture_sheet_figure(
+    panels: Sequence[dict[str, Any]],
+    *,
+    foot_size: tuple[float, float],
+    columns: int,
+    title: str,
+    path: Path,
+) -> Path:
+    """Several capture grids on one sheet, one panel each, on common axes limits.
+
+    Args:
+        panels: each with ``results``, ``lipm_point``, ``decision_com`` and ``title``.
+        foot_size: (length, width) of the stance foot, m (drawn at the origin).
+        columns: panels per row.
+        title: the sheet's title.
+        path: the PNG to write.
+    """
+    rows = -(-len(panels) // columns)
+    fig, axes = plt.subplots(
+        rows, columns, figsize=(3.6 * columns, 3.6 * rows + 0.6), squeeze=False
+    )
+    points = [np.zeros(2)]
+    for pn in panels:
+        points += [r.desired_step for r in pn["results"]] + [r.actual_step for r in pn["results"]]
+    xy = np.array([p for p in points if np.all(np.isfinite(p))])
+    lo, hi = xy.min(axis=0) - 0.05, xy.max(axis=0) + 0.05
+    for ax, pn in zip(axes.ravel(), panels, strict=False):
+        draw_capture_grid(
+            ax,
+            pn["results"],
+            lipm_point=pn["lipm_point"],
+            decision_com=pn["decision_com"],
+            stance_foot=np.zeros(2),
+            foot_size=foot_size,
+            arrows=False,
+        )
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_title(pn["title"], fontsize=8)
+    for ax in axes.ravel()[len(panels) :]:
+        ax.axis("off")
+    handles, labels = axes.ravel()[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
+    return _save(fig, path, bbox_inches="tight")
 
 
 def offset_fit_figure(

@@ -1,5 +1,7 @@
 """Push protocols: the off-line grids (§IV-B), offset grids, the on-line random streams (§IV-C).
 
+Also the off-line random test set (issue 11), drawn over the test grid's ranges.
+
 All deterministic: the random streams are drawn from ``numpy.random.SeedSequence(seed)``.
 """
 
@@ -9,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from pushrec.config import OnlineProtocolConfig, PushGridConfig, RangeConfig
+from pushrec.config import OfflineTestConfig, OnlineProtocolConfig, PushGridConfig, RangeConfig
 from pushrec.records import PushSpec
 
 
@@ -31,6 +33,30 @@ def push_grid(
         PushSpec(force=float(f), angle_deg=float(a), duration=duration, point=point)
         for f in values(grid.forces)
         for a in angles
+    ]
+
+
+def random_test_pushes(
+    test: OfflineTestConfig, *, duration: float, point: tuple[float, float, float]
+) -> list[PushSpec]:
+    """The random test set: ``test.random.count`` pushes from ``test.random.seed``.
+
+    Forces uniform in [``test.forces.min``, ``test.forces.max``] N, directions uniform over a
+    full turn from ``test.first_direction`` (degrees): the ranges of the test grid, so the two
+    sets measure the same thing and the random one cannot be tuned to the grid's points.
+
+    Raises:
+        ValueError: for fewer than one push.
+    """
+    r = test.random
+    if r.count < 1:
+        raise ValueError(f"push.test.random.count needs >= 1 push, got {r.count}")
+    rng = np.random.default_rng(np.random.SeedSequence(r.seed))
+    forces = rng.uniform(test.forces.min, test.forces.max, r.count)
+    angles = test.first_direction + rng.uniform(0.0, 360.0, r.count)
+    return [
+        PushSpec(force=float(f), angle_deg=float(a), duration=duration, point=point)
+        for f, a in zip(forces, angles, strict=True)
     ]
 
 

@@ -8,6 +8,10 @@
 3. Test: every test push with pure LIPM and with the learned calculator; the pushes that are
    not training pushes are also reported on their own (``test.heldout``); the paired outcomes
    give an exact McNemar test. ``evaluate.oracle=true`` also sweeps a grid per test push.
+4. ``push.test.random.enabled=true``: the same test on a random set of pushes over the test
+   grid's ranges (``test_random.*``), so that results cannot be tuned to the grid's points.
+5. Each set is also reported per direction sector and force band (:mod:`pushrec.sectors`,
+   ``test.sector.*``, ``test.band.*``) and printed as a table at the end of the run.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pushrec import evaluation as ev
 from pushrec import plots, push_strength
+from pushrec import sectors as sec
 from pushrec.config import OfflineProtocolConfig, to_schema
 from pushrec.learners.base import (
     NoOffset,
@@ -32,7 +37,7 @@ from pushrec.learners.base import (
 )
 from pushrec.learners.cubic import CubicOffset
 from pushrec.parallel import Sweep, map_trials
-from pushrec.protocols import offset_grid, push_grid
+from pushrec.protocols import offset_grid, push_grid, random_test_pushes
 from pushrec.records import OffsetSample, PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
 from pushrec.summary import write_summary
@@ -55,6 +60,8 @@ def test_config(cfg: DictConfig) -> DictConfig:
 
 def _pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
     point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    if which == "test_random":
+        return random_test_pushes(proto.test, duration=proto.duration, point=point)
     grid = proto.train if which == "train" else proto.test
     return push_grid(grid, duration=proto.duration, point=point)
 
@@ -114,6 +121,8 @@ def train(
 def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     """Train, fit, test; write summary.json, the tables, the learner and Figs. 2–4."""
     proto = to_schema(cfg.push, OfflineProtocolConfig)
+    sectors = sec.sectors_from_config(cfg.evaluate.sectors)  # checked before any trial
+    bands = sec.force_bands_from_config(cfg.evaluate.force_bands)
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
@@ -128,37 +137,28 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         if to_fit is not None:
             to_fit.fit(tr["samples"])
         save_learner(learner, out_dir)
-        test_pushes = _pushes(proto, "test")
-        lkey = fingerprint(learner)
         tcfg = test_config(cfg)
-        lipm_sweep = _sweep(
-            tcfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in test_pushes], store, "test: LIPM"
-        )
-        learned_sweep = _sweep(
-            tcfg,
-            [TrialSpec(push=p, offset=None, learner_key=lkey) for p in test_pushes],
-            store,
-            "test: learned",
-            learner=learner,
-        )
-        summary = _summary(cfg, tr, test_pushes, lipm_sweep, learned_sweep)
+        sets = ["test", "test_random"] if proto.test.random.enabled else ["test"]
+        tests = {name: _test_set(tcfg, proto, name, learner, store) for name in sets}
+        t = tests["test"]
+        summary = _summary(cfg, tr, t["pushes"], t["lipm_sweep"], t["learned_sweep"])
         summary["test.backend"] = str(tcfg.backend._target_).rsplit(".", 1)[-1]
         summary["test.backend_config"] = OmegaConf.to_container(tcfg.backend, resolve=True)
-        if cfg.evaluate.oracle:
-            summary.update(_oracle(tcfg, proto, test_pushes, learned_sweep.results, store))
-        _write_tables(
-            out_dir,
-            tr,
-            test_pushes,
-            lipm_sweep.results,
-            learned_sweep.results,
-            total_mass=float(cfg.robot.total_mass),
-        )
-        _figures(cfg, out_dir, tr, learner, test_pushes, lipm_sweep.results, learned_sweep.results)
-        summary.update(
-            push_strength.report(
-                cfg, out_dir, tr["pushes"], test_pushes, lipm_sweep.results, learned_sweep.results
+        for name, ts in tests.items():
+            if name != "test":
+                summary.update(_set_summary(name, ts["lipm_sweep"], ts["learned_sweep"]))
+            if cfg.evaluate.oracle:
+                ts["oracle"] = _oracle(tcfg, proto, ts["pushes"], ts["lipm"], store, name)
+                summary.update(_oracle_summary(name, ts["oracle"], ts["learned"]))
+            summary.update(_sector_report(name, ts, sectors, bands))
+        for name, ts in tests.items():
+            _write_test_table(
+                out_dir / f"{name}.csv", ts, sectors, total_mass=float(cfg.robot.total_mass)
             )
+        _write_tables(out_dir, tr, total_mass=float(cfg.robot.total_mass))
+        _figures(cfg, out_dir, tr, learner, t["pushes"], t["lipm"], t["learned"])
+        summary.update(
+            push_strength.report(cfg, out_dir, tr["pushes"], t["pushes"], t["lipm"], t["learned"])
         )
     finally:
         if store is not None:
@@ -176,7 +176,45 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         f"{summary['test.lipm.stopped_beyond_one_step_bound']}, learned "
         f"{summary['test.learned.stopped_beyond_one_step_bound']}"
     )
+    whos = ["lipm", "learned", *(["oracle"] if cfg.evaluate.oracle else [])]
+    groups = [("sector", s.name) for s in sectors] + [("band", b.name) for b in bands]
+    for name in tests:
+        print(sec.table(summary, name, whos, groups))
+        lrn, lipm = summary[f"{name}.step_error_mean"], summary[f"{name}.lipm.step_error_mean"]
+        print(f"{name}: step error (desired to actual), mean: learned {lrn:.3f}, LIPM {lipm:.3f} m")
     return summary
+
+
+def _test_set(
+    cfg: DictConfig,
+    proto: OfflineProtocolConfig,
+    name: str,
+    learner: Any,
+    store: TrialStore | None,
+) -> dict[str, Any]:
+    """One test set, with pure LIPM and with the learned calculator.
+
+    ``name`` is ``test`` (the grid) or ``test_random`` (the random set).
+    """
+    pushes = _pushes(proto, name)
+    lipm_sweep = _sweep(
+        cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in pushes], store, f"{name}: LIPM"
+    )
+    learned_sweep = _sweep(
+        cfg,
+        [TrialSpec(push=p, offset=None, learner_key=fingerprint(learner)) for p in pushes],
+        store,
+        f"{name}: learned",
+        learner=learner,
+    )
+    return {
+        "pushes": pushes,
+        "lipm_sweep": lipm_sweep,
+        "learned_sweep": learned_sweep,
+        "lipm": lipm_sweep.results,
+        "learned": learned_sweep.results,
+        "oracle": None,
+    }
 
 
 def _summary(
@@ -189,9 +227,6 @@ def _summary(
     lipm, learned = lipm_sweep.results, learned_sweep.results
     train_keys = {_key(p) for p in tr["pushes"]}
     held = [i for i, p in enumerate(test_pushes) if _key(p) not in train_keys]
-    p, only_learned, only_lipm = ev.mcnemar_exact(
-        [r.outcome == "stopped" for r in learned], [r.outcome == "stopped" for r in lipm]
-    )
     return {
         "experiment": "offline",
         "learner": str(cfg.learner.name),
@@ -202,54 +237,136 @@ def _summary(
         "train.errors": sum(r.outcome == "error" for _, b, _, _ in tr["per_push"] for r in b),
         "train.reused": tr["reused"],
         "train.retried": tr["retried"],
-        "test.trials": len(test_pushes),
-        "test.simulated": lipm_sweep.simulated + learned_sweep.simulated,
-        "test.reused": lipm_sweep.reused + learned_sweep.reused,
-        "test.retried": lipm_sweep.retried + learned_sweep.retried,
-        "test.lipm.stopped": ev.stopped(lipm),
-        "test.lipm.mse_stopping_error": ev.mse_stopping_error(lipm),
-        "test.lipm.no_stance": ev.no_stance(lipm),
-        "test.lipm.errors": sum(r.outcome == "error" for r in lipm),
-        "test.learned.stopped": ev.stopped(learned),
-        "test.learned.mse_stopping_error": ev.mse_stopping_error(learned),
-        "test.learned.no_stance": ev.no_stance(learned),
-        "test.learned.errors": sum(r.outcome == "error" for r in learned),
+        **_set_summary("test", lipm_sweep, learned_sweep),
         "test.heldout.pushes": len(held),
         "test.heldout.lipm.stopped": ev.stopped([lipm[i] for i in held]),
         "test.heldout.learned.stopped": ev.stopped([learned[i] for i in held]),
-        "test.mcnemar_p": p,
-        "test.mcnemar_only_learned": only_learned,
-        "test.mcnemar_only_lipm": only_lipm,
-        "test.step_error_mean": ev.step_error_mean(learned),
-        "test.lipm.step_error_mean": ev.step_error_mean(lipm),
     }
+
+
+def _set_summary(prefix: str, lipm_sweep: Sweep, learned_sweep: Sweep) -> dict[str, Any]:
+    """The headline numbers of one test set under ``prefix`` (``test``, ``test_random``)."""
+    lipm, learned = lipm_sweep.results, learned_sweep.results
+    p, only_learned, only_lipm = ev.mcnemar_exact(
+        [r.outcome == "stopped" for r in learned], [r.outcome == "stopped" for r in lipm]
+    )
+    out: dict[str, Any] = {
+        f"{prefix}.trials": len(lipm),
+        f"{prefix}.simulated": lipm_sweep.simulated + learned_sweep.simulated,
+        f"{prefix}.reused": lipm_sweep.reused + learned_sweep.reused,
+        f"{prefix}.retried": lipm_sweep.retried + learned_sweep.retried,
+    }
+    for who, res in (("lipm", lipm), ("learned", learned)):
+        out[f"{prefix}.{who}.stopped"] = ev.stopped(res)
+        out[f"{prefix}.{who}.mse_stopping_error"] = ev.mse_stopping_error(res)
+        out[f"{prefix}.{who}.median_sq_stopping_error"] = ev.median_sq_stopping_error(res)
+        out[f"{prefix}.{who}.no_stance"] = ev.no_stance(res)
+        out[f"{prefix}.{who}.errors"] = sum(r.outcome == "error" for r in res)
+    out.update(
+        {
+            f"{prefix}.mcnemar_p": p,
+            f"{prefix}.mcnemar_only_learned": only_learned,
+            f"{prefix}.mcnemar_only_lipm": only_lipm,
+            # Final desired step (the calculator's last answer) to touchdown, m.
+            f"{prefix}.step_error_mean": ev.step_error_mean(learned),
+            f"{prefix}.step_error_max": ev.step_error_max(learned),
+            f"{prefix}.lipm.step_error_mean": ev.step_error_mean(lipm),
+            f"{prefix}.lipm.step_error_max": ev.step_error_max(lipm),
+        }
+    )
+    return out
 
 
 def _oracle(
     cfg: DictConfig,
     proto: OfflineProtocolConfig,
-    test_pushes: list[PushSpec],
-    learned: list[TrialResult],
+    pushes: list[PushSpec],
+    lipm: list[TrialResult],
     store: TrialStore | None,
+    name: str,
 ) -> dict[str, Any]:
-    """Best possible on a grid: which test pushes have any capture point on it."""
+    """Best possible on a grid of offsets, per push.
+
+    Its capture points at the desired steps (offsets that stopped: ``oracle_stopped`` when
+    any) and at the actual steps (grid cells around the LIPM point of the push's zero-offset
+    test trial that hold a stopped touchdown), and the smallest E² of any offset (J²/kg²).
+    """
     g = cfg.evaluate.oracle_grid
     per_axis = int(g.n) if g.n is not None else proto.offsets.n
     span = float(g.span) if g.span is not None else proto.offsets.span
     offsets = offset_grid(per_axis, span)
-    specs = [
-        TrialSpec(push=p, offset=(float(dx), float(dy))) for p in test_pushes for dx, dy in offsets
-    ]
-    sweep = _sweep(cfg, specs, store, "oracle grid")
+    specs = [TrialSpec(push=p, offset=(float(dx), float(dy))) for p in pushes for dx, dy in offsets]
+    sweep = _sweep(cfg, specs, store, f"{name}: oracle grid")
     n = len(offsets)
-    any_stop = [ev.stopped(sweep.results[i * n : (i + 1) * n]) > 0 for i in range(len(test_pushes))]
-    beyond = sum(r.outcome == "stopped" and not a for r, a in zip(learned, any_stop, strict=True))
+    blocks = [sweep.results[i * n : (i + 1) * n] for i in range(len(pushes))]
+    caps = np.array([ev.stopped(b) for b in blocks], dtype=int)
+    cells = np.array(
+        [
+            len(ev.capture_cells(b, r.lipm_capture_point, per_axis, span))
+            for b, r in zip(blocks, lipm, strict=True)
+        ],
+        dtype=int,
+    )
+    best = np.full(len(pushes), np.nan)
+    for i, b in enumerate(blocks):
+        e = np.array([r.stopping_error for r in b], dtype=float)
+        if np.isfinite(e).any():
+            best[i] = float(np.nanmin(e**2))
     return {
-        "test.oracle.stopped": int(sum(any_stop)),
-        "test.oracle.grid": f"{per_axis}x{per_axis} ±{span:g} m",
-        "test.learned_beyond_oracle": int(beyond),
-        "test.oracle.simulated": sweep.simulated,
+        "grid": f"{per_axis}x{per_axis} ±{span:g} m",
+        "capture_points": caps,
+        "capture_points_actual": cells,
+        "best_sq_error": best,
+        "simulated": sweep.simulated,
     }
+
+
+def _oracle_outcomes(oracle: dict[str, Any]) -> sec.Outcomes:
+    return sec.Outcomes(
+        stopped=oracle["capture_points"] > 0,
+        sq_error=oracle["best_sq_error"],
+        flags={"stopped_actual": oracle["capture_points_actual"] > 0},
+    )
+
+
+def _oracle_summary(
+    prefix: str, oracle: dict[str, Any], learned: list[TrialResult]
+) -> dict[str, Any]:
+    """``<prefix>.oracle.*``: pushes with a capture point, the best E² per push.
+
+    Pushes with a capture point at the desired (``stopped``) and at the actual steps
+    (``stopped_actual``), the mean and median of the best E² per push, and the learned stops
+    of pushes the oracle grid has no capture point for (``learned_beyond_oracle``).
+    """
+    o = _oracle_outcomes(oracle)
+    beyond = sum(r.outcome == "stopped" and not a for r, a in zip(learned, o.stopped, strict=True))
+    every = sec.counts(o, np.ones(len(learned), dtype=bool))
+    return {
+        f"{prefix}.oracle.stopped": every["stopped"],
+        f"{prefix}.oracle.stopped_actual": every["stopped_actual"],
+        f"{prefix}.oracle.capture_points": int(oracle["capture_points"].sum()),
+        f"{prefix}.oracle.capture_points_actual": int(oracle["capture_points_actual"].sum()),
+        f"{prefix}.oracle.mse_stopping_error": every["mse_stopping_error"],
+        f"{prefix}.oracle.median_sq_stopping_error": every["median_sq_stopping_error"],
+        f"{prefix}.oracle.grid": oracle["grid"],
+        f"{prefix}.learned_beyond_oracle": int(beyond),
+        f"{prefix}.oracle.simulated": oracle["simulated"],
+    }
+
+
+def _sector_report(
+    prefix: str,
+    ts: dict[str, Any],
+    sectors: list[sec.Sector],
+    bands: list[sec.ForceBand],
+) -> dict[str, Any]:
+    outcomes = {
+        "lipm": sec.Outcomes.from_results(ts["lipm"]),
+        "learned": sec.Outcomes.from_results(ts["learned"]),
+    }
+    if ts["oracle"] is not None:
+        outcomes["oracle"] = _oracle_outcomes(ts["oracle"])
+    return sec.report(prefix, ts["pushes"], outcomes, sectors, bands)
 
 
 def _row(prefix: str, r: TrialResult) -> dict[str, Any]:
@@ -265,15 +382,7 @@ def _row(prefix: str, r: TrialResult) -> dict[str, Any]:
     }
 
 
-def _write_tables(
-    out_dir: Path,
-    tr: dict[str, Any],
-    test_pushes: list[PushSpec],
-    lipm: list[TrialResult],
-    learned: list[TrialResult],
-    *,
-    total_mass: float,
-) -> None:
+def _write_tables(out_dir: Path, tr: dict[str, Any], *, total_mass: float) -> None:
     rows = []
     for p, block, _, _ in tr["per_push"]:
         for (dx, dy), r in zip(tr["offsets"], block, strict=True):
@@ -288,17 +397,34 @@ def _write_tables(
                 }
             )
     pd.DataFrame(rows).to_csv(out_dir / "train.csv", index=False)
-    test_rows = [
-        {
+
+
+def _write_test_table(
+    path: Path, ts: dict[str, Any], sectors: list[sec.Sector], *, total_mass: float
+) -> None:
+    """``test.csv`` (or ``test_random.csv``): one row per push, LIPM and learned side by side.
+
+    With the oracle also ``oracle_stopped`` (any offset of its grid stopped the push), its
+    capture points at the desired and at the actual steps and its best E² (J²/kg²).
+    """
+    oracle = ts["oracle"]
+    rows = []
+    for i, (p, a, b) in enumerate(zip(ts["pushes"], ts["lipm"], ts["learned"], strict=True)):
+        row = {
             "force": p.force,
             "angle_deg": p.angle_deg,
+            "sector": sec.sector_of(p.angle_deg, sectors),
             **push_strength.strength_columns(p, total_mass),
             **_row("lipm_", a),
             **_row("learned_", b),
         }
-        for p, a, b in zip(test_pushes, lipm, learned, strict=True)
-    ]
-    pd.DataFrame(test_rows).to_csv(out_dir / "test.csv", index=False)
+        if oracle is not None:
+            row["oracle_stopped"] = bool(oracle["capture_points"][i] > 0)
+            row["oracle_capture_points"] = int(oracle["capture_points"][i])
+            row["oracle_capture_points_actual"] = int(oracle["capture_points_actual"][i])
+            row["oracle_best_sq_stopping_error"] = float(oracle["best_sq_error"][i])
+        rows.append(row)
+    pd.DataFrame(rows).to_csv(path, index=False)
 
 
 def _figures(
