@@ -73,11 +73,13 @@ def draw_capture_grid(
     position_scale: float = 0.5,
     velocity_scale: float = 0.05,
     arrows: bool = True,
+    failed_steps: bool = False,
 ) -> None:
     """One capture grid on the axes ``ax`` (see :func:`capture_grid_figure`).
 
     No title and no legend are drawn, only labelled; ``arrows=False`` leaves out the
-    top-of-stance arrows.
+    top-of-stance arrows, ``failed_steps=True`` marks where the trials that did not stop
+    actually stepped (small red dots).
     """
     length, width = foot_size
     ax.add_patch(
@@ -101,6 +103,8 @@ def draw_capture_grid(
                 ax.plot(*q, "o", ms=2.5, color="k")
             continue
         ax.plot(*p, markers.get(r.outcome, "."), ms=3, color="0.4")
+        if failed_steps and np.all(np.isfinite(r.actual_step)):
+            ax.plot(*r.actual_step, ".", ms=2.5, color="tab:red", alpha=0.6)
         finite = np.all(np.isfinite(r.top_of_stance_com)) and np.all(np.isfinite(r.actual_step))
         if arrows and finite:
             rel = (r.top_of_stance_com[:2] - r.actual_step) * position_scale
@@ -115,6 +119,8 @@ def draw_capture_grid(
     ax.plot(*lipm_point, "+", ms=14, color="k", mew=1.5)
     ax.plot([], [], "o", color="hotpink", mec="k", label="capture point (desired step)")
     ax.plot([], [], "o-", ms=2.5, color="k", lw=0.6, label="its actual step")
+    if failed_steps:
+        ax.plot([], [], ".", ms=5, color="tab:red", label="actual step of a trial that failed")
     if arrows:
         ax.plot([], [], "-", color="red", label=f"top of stance: ankle → CoM × {position_scale:g}")
         ax.plot(
@@ -162,6 +168,7 @@ def capture_sheet_figure(
             stance_foot=np.zeros(2),
             foot_size=foot_size,
             arrows=False,
+            failed_steps=True,
         )
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])

@@ -88,7 +88,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         title=(
             f"capture regions at {base.force:g} N ({base.duration:g} s), {n} × {n} grid "
             f"±{span:g} m around the LIPM point; pink: capture points at the desired steps, "
-            "dots: their actual steps"
+            "black dots: their actual steps, red: the actual steps of failures"
         ),
         path=out_dir / "fig_grid_sheet.png",
     )
