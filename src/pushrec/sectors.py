@@ -229,8 +229,8 @@ def table(
         whos: the calculators to show.
         groups: (``sector`` or ``band``, name) per line.
     """
-    head = f"{prefix:<22}" + "".join(f" | {w + ': stopped, E² mean, median':<35}" for w in whos)
-    lines = [head]
+    head = f"{prefix:<22}" + "".join(f" | {w + ': stopped, E² mean, median':<38}" for w in whos)
+    lines = [head.rstrip()]
     for kind, name in groups:
         row = f"{kind + ' ' + name:<22}"
         for w in whos:
@@ -238,8 +238,8 @@ def table(
             stop = f"{_cell(summary, k + 'stopped', 'd')}/{_cell(summary, k + 'n', 'd')}"
             if f"{k}stopped_actual" in summary:
                 stop += f" ({_cell(summary, k + 'stopped_actual', 'd')} @actual)"
-            mse = _cell(summary, k + "mse_stopping_error", ".3f")
-            med = _cell(summary, k + "median_sq_stopping_error", ".3f")
-            row += f" | {stop:<18} {mse:>7} {med:>7}  "
+            mse = _cell(summary, k + "mse_stopping_error", ".4f")
+            med = _cell(summary, k + "median_sq_stopping_error", ".4f")
+            row += f" | {stop:<20} {mse:>7} {med:>7}  "
         lines.append(row.rstrip())
     return "\n".join(lines)
