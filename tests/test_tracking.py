@@ -76,6 +76,10 @@ def _resolved(cfg: DictConfig) -> dict:
         (["experiment=offline", "learner=knn", "backend=pybullet"], "offline/knn@pybullet"),
         (["experiment=offline", "learner=gp", "test_backend=pybullet"], "offline/gp test@pybullet"),
         (["experiment=online", "push.seed=1"], "online/rbf seed=1"),
+        (
+            ["experiment=offline", "evaluate.oracle=true", "push.test.random.enabled=true"],
+            "offline/cubic oracle=True random=True",
+        ),
         # Overrides that change no result stay out; paths by their file name; long decimals short.
         (
             [

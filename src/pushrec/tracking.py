@@ -120,7 +120,8 @@ def run_name(cfg: DictConfig, overrides: Sequence[str]) -> str:
         cfg: the composed config.
         overrides: the job's command-line overrides (``hydra.overrides.task``); the backend
             shows when it was chosen, any other override that can change a result as its last
-            key component and value (``push.seed=1`` → ``seed=1``).
+            key component and value (``push.seed=1`` → ``seed=1``; a switch by the block it
+            switches: ``push.test.random.enabled=true`` → ``random=true``).
     """
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -139,7 +140,10 @@ def run_name(cfg: DictConfig, overrides: Sequence[str]) -> str:
         elif key == "test_backend":
             extras.append(f"test@{o.get_value_element_as_str()}")
         else:
-            extras.append(f"{key.rsplit('.', 1)[-1]}={_short(o.get_value_element_as_str())}")
+            # A switch reads by what it switches: push.test.random.enabled=true → random=true.
+            parts = key.split(".")
+            leaf = parts[-2] if parts[-1] == "enabled" and len(parts) > 1 else parts[-1]
+            extras.append(f"{leaf}={_short(o.get_value_element_as_str())}")
     full = " ".join([name, *extras])
     return full if len(full) <= MAX_NAME else full[: MAX_NAME - 1] + "…"
 
