@@ -43,6 +43,7 @@ LAYERS: dict[str, int] = {
     "push_strength": 8,
     "sectors": 8,
     "capture_regions": 8,
+    "oracle": 8,
     "experiments": 9,
     "cli": 10,
 }

@@ -74,13 +74,15 @@ def draw_capture_grid(
     velocity_scale: float = 0.05,
     arrows: bool = True,
     failed_steps: bool = False,
+    marker_scale: float = 1.0,
 ) -> None:
     """One capture grid on the axes ``ax`` (see :func:`capture_grid_figure`).
 
     No title and no legend are drawn, only labelled; ``arrows=False`` leaves out the
     top-of-stance arrows, ``failed_steps=True`` marks where the trials that did not stop
-    actually stepped (small red dots).
+    actually stepped (small red dots); ``marker_scale`` shrinks the markers for small panels.
     """
+    ms = marker_scale
     length, width = foot_size
     ax.add_patch(
         Rectangle(
@@ -96,15 +98,15 @@ def draw_capture_grid(
     for r in results:
         p = r.desired_step
         if r.outcome == "stopped":
-            ax.plot(*p, "o", ms=11, color="hotpink", mec="k", mew=0.5)
+            ax.plot(*p, "o", ms=11 * ms, color="hotpink", mec="k", mew=0.5)
             if np.all(np.isfinite(r.actual_step)):
                 q = r.actual_step
                 ax.plot([p[0], q[0]], [p[1], q[1]], "-", color="k", lw=0.6)
-                ax.plot(*q, "o", ms=2.5, color="k")
+                ax.plot(*q, "o", ms=2.5 * max(ms, 0.6), color="k")
             continue
-        ax.plot(*p, markers.get(r.outcome, "."), ms=3, color="0.4")
+        ax.plot(*p, markers.get(r.outcome, "."), ms=3 * ms, color="0.4")
         if failed_steps and np.all(np.isfinite(r.actual_step)):
-            ax.plot(*r.actual_step, ".", ms=2.5, color="tab:red", alpha=0.6)
+            ax.plot(*r.actual_step, ".", ms=2.5 * max(ms, 0.6), color="tab:red", alpha=0.6)
         finite = np.all(np.isfinite(r.top_of_stance_com)) and np.all(np.isfinite(r.actual_step))
         if arrows and finite:
             rel = (r.top_of_stance_com[:2] - r.actual_step) * position_scale
@@ -140,6 +142,7 @@ def capture_sheet_figure(
     columns: int,
     title: str,
     path: Path,
+    marker_scale: float = 1.0,
 ) -> Path:
     """Several capture grids on one sheet, one panel each, on common axes limits.
 
@@ -149,6 +152,7 @@ def capture_sheet_figure(
         columns: panels per row.
         title: the sheet's title.
         path: the PNG to write.
+        marker_scale: marker size relative to :func:`capture_grid_figure`'s.
     """
     rows = -(-len(panels) // columns)
     fig, axes = plt.subplots(
@@ -169,6 +173,7 @@ def capture_sheet_figure(
             foot_size=foot_size,
             arrows=False,
             failed_steps=True,
+            marker_scale=marker_scale,
         )
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])

@@ -91,6 +91,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             "black dots: their actual steps, red: the actual steps of failures"
         ),
         path=out_dir / "fig_grid_sheet.png",
+        # A panel is about half Fig. 2's size: markers fit a 7 × 7 grid at full size.
+        marker_scale=min(1.0, 7.0 / n),
     )
     total = sum(summary[f"direction.{a:g}"]["capture_points_actual"] for a in directions)
     print(f"capture_points_actual={total} over {len(directions)} directions")

@@ -36,6 +36,7 @@ from pushrec.learners.base import (
     save_learner,
 )
 from pushrec.learners.cubic import CubicOffset
+from pushrec.oracle import Oracle, oracle_summary, sweep_oracle
 from pushrec.parallel import Sweep, map_trials
 from pushrec.protocols import offset_grid, push_grid, random_test_pushes
 from pushrec.records import OffsetSample, PushSpec, TrialResult, TrialSpec
@@ -148,8 +149,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             if name != "test":
                 summary.update(_set_summary(name, ts["lipm_sweep"], ts["learned_sweep"]))
             if cfg.evaluate.oracle:
-                ts["oracle"] = _oracle(tcfg, proto, ts["pushes"], ts["lipm"], store, name)
-                summary.update(_oracle_summary(name, ts["oracle"], ts["learned"]))
+                ts["oracle"] = _oracle(tcfg, proto, ts, store, name)
+                summary.update(oracle_summary(name, ts["oracle"], ts["learned"]))
             summary.update(_sector_report(name, ts, sectors, bands))
         for name, ts in tests.items():
             _write_test_table(
@@ -197,12 +198,13 @@ def _test_set(
     ``name`` is ``test`` (the grid) or ``test_random`` (the random set).
     """
     pushes = _pushes(proto, name)
+    key = fingerprint(learner)
     lipm_sweep = _sweep(
         cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in pushes], store, f"{name}: LIPM"
     )
     learned_sweep = _sweep(
         cfg,
-        [TrialSpec(push=p, offset=None, learner_key=fingerprint(learner)) for p in pushes],
+        [TrialSpec(push=p, offset=None, learner_key=key) for p in pushes],
         store,
         f"{name}: learned",
         learner=learner,
@@ -280,78 +282,17 @@ def _set_summary(prefix: str, lipm_sweep: Sweep, learned_sweep: Sweep) -> dict[s
 def _oracle(
     cfg: DictConfig,
     proto: OfflineProtocolConfig,
-    pushes: list[PushSpec],
-    lipm: list[TrialResult],
+    ts: dict[str, Any],
     store: TrialStore | None,
     name: str,
-) -> dict[str, Any]:
-    """Best possible on a grid of offsets, per push.
-
-    Its capture points at the desired steps (offsets that stopped: ``oracle_stopped`` when
-    any) and at the actual steps (grid cells around the LIPM point of the push's zero-offset
-    test trial that hold a stopped touchdown), and the smallest E² of any offset (J²/kg²).
-    """
+) -> Oracle:
+    """The oracle of a test set on ``evaluate.oracle_grid`` (null fields: the training grid's)."""
     g = cfg.evaluate.oracle_grid
-    per_axis = int(g.n) if g.n is not None else proto.offsets.n
+    n = int(g.n) if g.n is not None else proto.offsets.n
     span = float(g.span) if g.span is not None else proto.offsets.span
-    offsets = offset_grid(per_axis, span)
-    specs = [TrialSpec(push=p, offset=(float(dx), float(dy))) for p in pushes for dx, dy in offsets]
-    sweep = _sweep(cfg, specs, store, f"{name}: oracle grid")
-    n = len(offsets)
-    blocks = [sweep.results[i * n : (i + 1) * n] for i in range(len(pushes))]
-    caps = np.array([ev.stopped(b) for b in blocks], dtype=int)
-    cells = np.array(
-        [
-            len(ev.capture_cells(b, r.lipm_capture_point, per_axis, span))
-            for b, r in zip(blocks, lipm, strict=True)
-        ],
-        dtype=int,
+    return sweep_oracle(
+        cfg, ts["pushes"], ts["lipm"], store, n=n, span=span, desc=f"{name}: oracle grid"
     )
-    best = np.full(len(pushes), np.nan)
-    for i, b in enumerate(blocks):
-        e = np.array([r.stopping_error for r in b], dtype=float)
-        if np.isfinite(e).any():
-            best[i] = float(np.nanmin(e**2))
-    return {
-        "grid": f"{per_axis}x{per_axis} ±{span:g} m",
-        "capture_points": caps,
-        "capture_points_actual": cells,
-        "best_sq_error": best,
-        "simulated": sweep.simulated,
-    }
-
-
-def _oracle_outcomes(oracle: dict[str, Any]) -> sec.Outcomes:
-    return sec.Outcomes(
-        stopped=oracle["capture_points"] > 0,
-        sq_error=oracle["best_sq_error"],
-        flags={"stopped_actual": oracle["capture_points_actual"] > 0},
-    )
-
-
-def _oracle_summary(
-    prefix: str, oracle: dict[str, Any], learned: list[TrialResult]
-) -> dict[str, Any]:
-    """``<prefix>.oracle.*``: pushes with a capture point, the best E² per push.
-
-    Pushes with a capture point at the desired (``stopped``) and at the actual steps
-    (``stopped_actual``), the mean and median of the best E² per push, and the learned stops
-    of pushes the oracle grid has no capture point for (``learned_beyond_oracle``).
-    """
-    o = _oracle_outcomes(oracle)
-    beyond = sum(r.outcome == "stopped" and not a for r, a in zip(learned, o.stopped, strict=True))
-    every = sec.counts(o, np.ones(len(learned), dtype=bool))
-    return {
-        f"{prefix}.oracle.stopped": every["stopped"],
-        f"{prefix}.oracle.stopped_actual": every["stopped_actual"],
-        f"{prefix}.oracle.capture_points": int(oracle["capture_points"].sum()),
-        f"{prefix}.oracle.capture_points_actual": int(oracle["capture_points_actual"].sum()),
-        f"{prefix}.oracle.mse_stopping_error": every["mse_stopping_error"],
-        f"{prefix}.oracle.median_sq_stopping_error": every["median_sq_stopping_error"],
-        f"{prefix}.oracle.grid": oracle["grid"],
-        f"{prefix}.learned_beyond_oracle": int(beyond),
-        f"{prefix}.oracle.simulated": oracle["simulated"],
-    }
 
 
 def _sector_report(
@@ -365,7 +306,7 @@ def _sector_report(
         "learned": sec.Outcomes.from_results(ts["learned"]),
     }
     if ts["oracle"] is not None:
-        outcomes["oracle"] = _oracle_outcomes(ts["oracle"])
+        outcomes["oracle"] = ts["oracle"].outcomes()
     return sec.report(prefix, ts["pushes"], outcomes, sectors, bands)
 
 
@@ -419,10 +360,10 @@ def _write_test_table(
             **_row("learned_", b),
         }
         if oracle is not None:
-            row["oracle_stopped"] = bool(oracle["capture_points"][i] > 0)
-            row["oracle_capture_points"] = int(oracle["capture_points"][i])
-            row["oracle_capture_points_actual"] = int(oracle["capture_points_actual"][i])
-            row["oracle_best_sq_stopping_error"] = float(oracle["best_sq_error"][i])
+            row["oracle_stopped"] = bool(oracle.stopped[i])
+            row["oracle_capture_points"] = int(oracle.capture_points[i])
+            row["oracle_capture_points_actual"] = int(oracle.capture_points_actual[i])
+            row["oracle_best_sq_stopping_error"] = float(oracle.best_sq_error[i])
         rows.append(row)
     pd.DataFrame(rows).to_csv(path, index=False)
 
