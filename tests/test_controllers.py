@@ -34,7 +34,7 @@ def test_quintic_meets_its_boundary_conditions() -> None:
     np.testing.assert_allclose(a, 0.0, atol=1e-9)
 
 
-def _swing(target: tuple[float, float]) -> SwingTrajectory:
+def _swing(target: tuple[float, float], crossing: bool = False) -> SwingTrajectory:
     return SwingTrajectory(
         t0=0.0,
         start=np.array([0.0, 0.09, 0.05]),
@@ -46,9 +46,14 @@ def _swing(target: tuple[float, float]) -> SwingTrajectory:
         travel_fraction=0.85,
         keep_out=(np.zeros(2), np.array([0.233, 0.13])),
         crossing_distance=0.17,
-        crossing_x_fraction=0.6,
+        tandem_x_fraction=0.6,
+        crossing_duration=0.3,
+        crossing_clearance=0.1,
+        crossing_lift_fraction=0.35,
+        crossing_over_fraction=0.7,
         retarget_tolerance=0.002,
         max_step=0.65,
+        crossing=crossing,
     )
 
 
@@ -64,8 +69,9 @@ def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None
     ("target", "expected"),
     [
         ((0.05, 0.05), (0.05, 0.13)),  # on the support foot: beside it
-        ((0.1, -0.2), (0.17, -0.2)),  # crossing through the support shin: ahead of it
-        ((0.1, -0.1), (0.233, -0.1)),  # crossing onto the support sole: ahead of it
+        ((0.1, -0.2), (0.17, -0.2)),  # far side, not a crossing step: ahead of the shin
+        ((0.1, -0.1), (0.233, -0.1)),  # onto the support sole, far side: ahead of it
+        ((0.2, -0.05), (0.233, -0.05)),  # onto its toe: ahead of it
         ((0.3, 0.0), (0.3, 0.0)),  # a tandem step ahead is allowed
         ((0.0, 1.3), (0.0, 0.65)),  # out of reach: pulled in to the longest step
     ],
@@ -74,12 +80,32 @@ def test_swing_target_moves_out_of_the_support_foot(target: tuple, expected: tup
     np.testing.assert_allclose(_swing(target).target_xy, expected, atol=1e-9)
 
 
-def test_crossing_step_goes_ahead_before_it_goes_sideways() -> None:
-    sw = _swing((0.25, -0.2))
-    for t in np.linspace(0.0, 0.25, 200):
+def test_crossing_step_goes_ahead_and_high_before_it_goes_sideways() -> None:
+    sw = _swing((0.05, -0.3), crossing=True)
+    assert sw.crossing and sw.duration == pytest.approx(0.3)
+    over = 0
+    for t in np.linspace(0.0, 0.3, 301):
         p = sw(t)[0]
-        if p[1] < 0.09 - 1e-6:  # once it moves towards the far side...
-            assert p[0] >= 0.17 - 1e-6  # ...it is clear of the support shin
+        if -0.13 < p[1] < 0.09 - 1e-6:  # while it moves across the support foot's band
+            assert p[0] >= 0.17 - 1e-6  # it is ahead of the support shin
+            assert p[2] >= 0.1 - 1e-6  # and at the crossing height
+            over += 1
+    assert over > 10  # the path does pass over the support foot's band
+    np.testing.assert_allclose(sw(0.3)[0], [0.05, -0.3, -0.03], atol=1e-9)
+    assert 0.21 < sw.contact_time < 0.3
+
+
+def test_a_crossing_step_stays_beyond_the_support_foot_when_the_target_moves_back() -> None:
+    sw = _swing((0.05, -0.3), crossing=True)
+    np.testing.assert_allclose(sw.target_xy, [0.05, -0.3])  # beside the support foot: allowed
+    sw.retarget(0.1, np.array([0.05, 0.2]))
+    np.testing.assert_allclose(sw(0.3)[0][:2], [0.05, -0.13], atol=1e-9)
+
+
+def test_a_tandem_step_is_not_a_crossing_step() -> None:
+    sw = _swing((0.3, -0.05))
+    assert not sw.crossing and sw.duration == pytest.approx(0.25)
+    np.testing.assert_allclose(sw(0.25)[0], [0.3, -0.05, -0.03], atol=1e-9)
 
 
 def test_clamp_to_foot() -> None:

@@ -358,9 +358,9 @@ def test_the_bound_follows_the_controllers_swing_rule(
     robot = to_schema(cfg.robot, RobotConfig)
     reach = cb.step_reach(np.array([0.0, 90.0, 180.0, 270.0]), ctrl, robot)
     longest = ctrl.swing.max_step
-    # Forward, left and back: the longest step (one sample of the target line short at most).
-    np.testing.assert_allclose(reach[:3], longest, atol=longest / cb.REACH_SAMPLES)
-    assert reach[3] == 0.0  # straight right: the left foot cannot land there without crossing
+    # Every direction: the longest step (one sample of the target line short at most); to the
+    # right the left foot crosses in front of the support foot and may land beside it.
+    np.testing.assert_allclose(reach, longest, atol=longest / cb.REACH_SAMPLES)
     angles = np.arange(0.0, 360.0, 30.0)
     b = cb.bounds(angles, ctrl, robot, lipm_height=0.9, swing_time=0.25, steps=(1, 2, 3))
     assert np.all(b[1] <= b[2] + 1e-12) and np.all(b[2] <= b[3] + 1e-12)

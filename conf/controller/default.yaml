@@ -16,7 +16,7 @@ balance:                 # support-foot balance law, shared by both control syst
   yaw_kp: 100.0          # N·m/rad
   yaw_kd: 10.0           # N·m·s/rad
   friction: 0.7          # assumed friction coefficient (the floor's is 1.0)
-  yaw_friction_radius: 0.03   # m
+  yaw_friction_radius: 0.03   # m: yaw moment ≤ friction·N·this (torsional-friction estimate)
   cop_margin: 0.01       # m from the sole edge
   min_normal_force: 0.5  # × weight
   max_normal_force: 3.0  # × weight
@@ -32,9 +32,15 @@ swing:
   touchdown_force: 5.0   # N
   min_touchdown_fraction: 0.4
   foot_clearance: 0.03   # m between the swing and support soles
-  crossing_distance: 0.17  # m ahead/behind the support sole before a crossing step goes
-                           # sideways (half a foot + the shin radius + 3 cm)
-  crossing_x_fraction: 0.6 # a crossing step moves along x in this fraction of the travel
+  crossing_distance: 0.17  # m ahead/behind the support sole before a tandem or crossing step
+                           # goes sideways (half a foot + the shin radius + 3 cm)
+  tandem_x_fraction: 0.6   # a tandem step (ahead of or behind the support foot) moves along x
+                           # in this fraction of the travel
+  # A crossing step (target beyond the support foot's far side) passes in front of it, high:
+  crossing_duration: 0.3   # s, decision event to the end of a crossing path
+  crossing_clearance: 0.1  # m, sole above the floor while it goes sideways
+  crossing_lift_fraction: 0.35  # of crossing_duration: risen, and ahead of the support sole
+  crossing_over_fraction: 0.7   # of crossing_duration: across; then down onto the target
   retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
   max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
   duration: 0.25         # s, decision event to the end of the swing path
@@ -47,6 +53,15 @@ stepping:                # π_step: balance, then the capture step
   step_distance: 0.3     # m: during the swing the support CoP steers the capture point to
                          # touch down this far from the support sole (clear of it)
   swing_cop_gain_range: [-3.0, 1.0]  # β limits during the swing
+  crossing_landing: [0.12, 0.17]  # m ahead of and across the support sole: during a crossing
+                         # step the support CoP steers ξ here, where the legs can cross
+  crossing_yaw:          # heading law during a crossing step (it must turn the torso): the
+                         # sole's corner contacts are 0.11 m from its centre
+    kp: 300.0            # N·m/rad
+    kd: 30.0             # N·m·s/rad
+    friction_radius: 0.09  # m
+  crossing_turn: 30.0    # degrees: a crossing step turns the torso so that the swing hip
+                         # leads and the thighs pass each other (hip yaw range ±40°)
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
 stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted

@@ -10,13 +10,13 @@ each swing of T s, it stops in N steps when
 (one step: ω·(r + ℓ·e^{−ωT}); equal steps, N → ∞: ω·(r + ℓ/(e^{ωT} − 1))). For a push of
 impulse J on the robot of mass m, v₀ = Δv = J/m. The feet alternate: the first step is the
 left foot's from the right one, ℓ₁ = ℓ(φ); the second the right foot's from the left one,
-which by the robot's mirror symmetry is ℓ₂ = ℓ(−φ); and so on. So a push to the side gets no
-second step along it (the second foot would have to cross over), and the bound says so.
+which by the robot's mirror symmetry is ℓ₂ = ℓ(−φ); and so on. So one of the two steps of a
+push to the side is a crossing step (in front of the support foot), which the swing rule allows.
 
 Per direction, ℓ(φ) is the longest step the controller takes along φ: landing spots come from
 the swing's own rule (:meth:`~pushrec.controllers.swing.SwingTrajectory.reachable`: at most
-``swing.max_step`` from the support sole, not overlapping it, crossing steps only once clear
-of the support shin), and a spot counts if the sole's CoP reach covers the push line there.
+``swing.max_step`` from the support sole, not overlapping it, a crossing step beyond the
+support foot's far side), and a spot counts if the sole's CoP reach covers the push line there.
 r(φ) is the support function of the CoP rectangle (the sole less ``balance.cop_margin``).
 """
 
@@ -52,14 +52,19 @@ def step_reach(angles_deg: np.ndarray, ctrl: ControllerConfig, robot: RobotConfi
     The swing foot is the left one. A target d·u (u the direction, d up to ``swing.max_step``)
     lands where the swing rule puts it; the step counts along u if the landing spot is within
     the sole's CoP reach of the push line (perpendicular to u). 0 where no spot on the line is
-    allowed (straight to the right: the left foot cannot land there without crossing the shin).
+    allowed (a crossing step to the right may land anywhere clear of the support sole).
     """
     sw = ctrl.swing
     half = np.array([robot.foot_length / 2, robot.foot_width / 2])
     keep = (np.zeros(2), 2 * half + sw.foot_clearance)
     start = np.array([0.0, 2 * half[1] + sw.foot_clearance, robot.foot_thickness])
-    swing = SwingTrajectory.from_config(sw, t0=0.0, start=start, target_xy=start[:2], keep_out=keep)
     cop_half = (half[0] - ctrl.balance.cop_margin, half[1] - ctrl.balance.cop_margin)
+    probes = {
+        c: SwingTrajectory.from_config(
+            sw, t0=0.0, start=start, target_xy=start[:2], keep_out=keep, crossing=c
+        )
+        for c in (False, True)
+    }
     out = []
     for phi in np.atleast_1d(np.asarray(angles_deg, dtype=float)):
         a = np.radians(phi)
@@ -67,7 +72,9 @@ def step_reach(angles_deg: np.ndarray, ctrl: ControllerConfig, robot: RobotConfi
         slack = float(cop_reach(np.array([phi + 90.0]), cop_half)[0])
         best = 0.0
         for d in np.linspace(0.0, sw.max_step, REACH_SAMPLES):
-            spot = swing.reachable(d * u)
+            # The swing the controller takes for a push whose LIPM point is here (zero offset):
+            # ordinary, tandem, or crossing when beyond the support foot's far side.
+            spot = probes[probes[False].beyond(d * u)].reachable(d * u)
             if abs(float(spot @ n)) <= slack + 1e-9:
                 best = max(best, float(spot @ u))
         out.append(best)

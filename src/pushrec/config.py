@@ -127,9 +127,22 @@ class SwingConfig:
     min_touchdown_fraction: float = MISSING  # of the duration, earliest touchdown accepted
     foot_clearance: float = MISSING  # m, kept between the swing and the support sole edges
     crossing_distance: float = MISSING  # m along x from the support sole before crossing over
-    crossing_x_fraction: float = MISSING  # of the travel time, for the x motion of a crossing
+    tandem_x_fraction: float = MISSING  # of the travel time, for the x motion of a tandem step
+    crossing_duration: float = MISSING  # s, decision event to planned touchdown of a crossing
+    crossing_clearance: float = MISSING  # m, sole height above the floor while crossing over
+    crossing_lift_fraction: float = MISSING  # of crossing_duration: risen and clear along x
+    crossing_over_fraction: float = MISSING  # of crossing_duration: across, starts down
     retarget_tolerance: float = MISSING  # m, smaller target changes do not re-plan the path
     max_step: float = MISSING  # m, farthest landing spot from the support sole centre
+
+
+@dataclass
+class YawGainsConfig:
+    """Heading law of the balance law (``balance.yaw_*``), replaced during a crossing step."""
+
+    kp: float = MISSING  # N·m/rad
+    kd: float = MISSING  # N·m·s/rad
+    friction_radius: float = MISSING  # m, torsional-friction estimate that caps the yaw moment
 
 
 @dataclass
@@ -141,6 +154,9 @@ class SteppingConfig:
     com_height: float = MISSING  # m, CoM height above the support sole
     balance_cop_gain: float = MISSING  # β of p = c + β(ξ − c) while balancing
     step_distance: float = MISSING  # m, the support CoP steers ξ at touchdown this far out
+    crossing_turn: float = MISSING  # degrees the torso turns during a crossing step
+    crossing_yaw: YawGainsConfig = MISSING  # heading law while a crossing step turns the torso
+    crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal
     swing_cop_gain_range: list[float] = MISSING  # [min, max] of β during the swing
     foot: FootTaskConfig = field(default_factory=FootTaskConfig)
 

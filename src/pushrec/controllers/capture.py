@@ -26,7 +26,8 @@ class CaptureStep:
     Args:
         cfg: controller config (``stepping._target_`` and ``stopping._target_`` name the
             classes: ``(cfg, kin, calculator, *, support, hold)`` and
-            ``(cfg, kin, *, support, state)``).
+            ``(cfg, kin, *, support, state, yaw)``: the stopping stance keeps the torso
+            heading the stepping controller had at touchdown).
         kin: the robot's kinematics.
         calculator: the Desired Step Location Calculator.
         support: side of the support foot at the start.
@@ -85,6 +86,10 @@ class CaptureStep:
             if not self.stepping.touched_down:
                 return tau
             self.stopping = get_class(self.cfg.stopping._target_)(
-                self.cfg, self.kin, support=self.stepping.free, state=state
+                self.cfg,
+                self.kin,
+                support=self.stepping.free,
+                state=state,
+                yaw=self.stepping.heading,
             )
         return self.stopping(state, dyn)

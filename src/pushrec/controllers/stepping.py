@@ -10,14 +10,16 @@ touchdown once the swing sole carries ``touchdown_force``.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from pushrec import lipm
 from pushrec.backends.base import Dynamics, RobotState
-from pushrec.config import ControllerConfig
+from pushrec.config import BalanceConfig, ControllerConfig
 from pushrec.controllers.balance import dcm_cop
-from pushrec.controllers.kinematics import Kinematics
-from pushrec.controllers.swing import SwingTrajectory, foot_task_acc
+from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_z
+from pushrec.controllers.swing import Quintic, SwingTrajectory, foot_task_acc
 from pushrec.controllers.wholebody import reachable_com_height, single_support
 from pushrec.records import Phase, StepQuery
 from pushrec.step_location import StepLocationCalculator
@@ -59,6 +61,50 @@ class SteppingControlSystem:
         self.touchdown_time: float | None = None
         self.cop = np.zeros(2)
         self._beta = 0.0
+        self._turn: Quintic | None = None  # torso heading during a crossing step
+        self._heading = yaw
+        self._crossing_gains: BalanceConfig | None = None
+
+    @property
+    def heading(self) -> float:
+        """The torso heading the controller asks for now, rad (see :meth:`_plan_turn`)."""
+        return self._heading
+
+    def _balance_gains(self) -> BalanceConfig:
+        """The balance gains; a crossing step turns the torso with ``crossing_yaw``'s."""
+        if self._turn is None:
+            return self.cfg.balance
+        if self._crossing_gains is None:
+            yg = self.cfg.stepping.crossing_yaw
+            self._crossing_gains = replace(
+                self.cfg.balance,
+                yaw_kp=yg.kp,
+                yaw_kd=yg.kd,
+                yaw_friction_radius=yg.friction_radius,
+            )
+        return self._crossing_gains
+
+    def _plan_turn(self, t: float) -> None:
+        """A crossing step turns the torso so that the swing hip leads the support hip.
+
+        The swing thigh then passes in front of (behind) the support thigh where the legs
+        cross, instead of through it: the heading turns by ``crossing_turn`` (degrees) away
+        from the swing foot's side for a step in front, towards it for one behind, over the
+        rise of the crossing path, and is held until touchdown.
+        """
+        assert self.swing is not None
+        if not self.swing.crossing:
+            self._turn = None
+            return
+        turn = -self.swing.side * self.swing.ahead * np.radians(self.cfg.stepping.crossing_turn)
+        self._turn = Quintic.plan(
+            t,
+            self.swing.t_lift,
+            np.array([self.yaw]),
+            np.zeros(1),
+            np.zeros(1),
+            np.array([self.yaw + turn]),
+        )
 
     @property
     def touched_down(self) -> bool:
@@ -72,9 +118,35 @@ class SteppingControlSystem:
             return
         self._beta = self._steering_gain(state, ttd)
         decision = self.calculator.decision_state(
-            state, support=self.support, cop=self._cop(state, self._beta), time_to_touchdown=ttd
+            state, support=self.support, cop=self._swing_cop(state, ttd), time_to_touchdown=ttd
         )
         self.query = self.calculator(decision)
+
+    def _swing_cop(self, state: RobotState, ttd: float) -> np.ndarray:
+        """The support CoP during the swing: steering ξ for an ordinary or a crossing step."""
+        if self.swing is not None and self.swing.crossing:
+            return self._crossing_cop(state, ttd)
+        return self._cop(state, self._beta)
+
+    def _crossing_cop(self, state: RobotState, ttd: float) -> np.ndarray:
+        """Support CoP that sends ξ at touchdown to ``crossing_landing`` (a 2-D DCM solve).
+
+        A crossing step lands where the legs can cross: ahead of the support foot and just
+        beyond it. With ``ξ(t_td) = p + (ξ − p) e^{ωτ}`` the CoP ``p = (ξ e^{ωτ} − g)/(e^{ωτ} − 1)``
+        sends ξ to the goal g, clamped to the sole (the nearest the sole allows).
+        """
+        assert self.swing is not None
+        st = self.cfg.stepping
+        foot = state.feet[self.support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
+        ahead, across = st.crossing_landing
+        rel = np.array([self.swing.ahead * ahead, -self.swing.side * across])
+        goal = foot.pos[:2] + rot_z(self.yaw)[:2, :2] @ rel
+        growth = float(np.exp(lipm.omega(height, self.cfg.gravity) * max(ttd, 0.0)))
+        cop = xi if growth - 1.0 < 1e-3 else (xi * growth - goal) / (growth - 1.0)
+        half = self.kin.foot_half - self.cfg.balance.cop_margin
+        return clamp_to_foot(cop, foot.pos, foot.rot, half)
 
     def _steering_gain(self, state: RobotState, ttd: float) -> float:
         """β that sends the LIPM capture point to ``step_distance`` from the support sole.
@@ -115,10 +187,15 @@ class SteppingControlSystem:
         return cop
 
     def _trajectory(
-        self, t: float, start: np.ndarray, target: np.ndarray, keep: tuple[np.ndarray, np.ndarray]
+        self,
+        t: float,
+        start: np.ndarray,
+        target: np.ndarray,
+        keep: tuple[np.ndarray, np.ndarray],
+        crossing: bool = False,
     ) -> SwingTrajectory:
         return SwingTrajectory.from_config(
-            self.cfg.swing, t0=t, start=start, target_xy=target, keep_out=keep
+            self.cfg.swing, t0=t, start=start, target_xy=target, keep_out=keep, crossing=crossing
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
@@ -138,7 +215,11 @@ class SteppingControlSystem:
             self.swing = self._trajectory(t, free.pos, free.pos[:2], keep)
             self._ask(state, first=True, contact_time=self.swing.contact_time)
             assert self.query is not None
-            self.swing = self._trajectory(t, free.pos, self.query.desired, keep)
+            # A push towards the support side (its LIPM point beyond the support foot) gets a
+            # crossing step, whatever offset the learner adds.
+            crossing = self.swing.beyond(self.query.decision.lipm_point)
+            self.swing = self._trajectory(t, free.pos, self.query.desired, keep, crossing)
+            self._plan_turn(t)
         if self.phase is Phase.BALANCE:
             gain, height = st.balance_cop_gain, st.com_height
             pos, vel, acc = self.hold, np.zeros(3), np.zeros(3)
@@ -161,10 +242,15 @@ class SteppingControlSystem:
             if (
                 self.touchdown_time is None
                 and free.normal_force > sw.touchdown_force
-                and t - (self.decision_time or t) >= sw.min_touchdown_fraction * sw.duration
+                and t - (self.decision_time or t) >= sw.min_touchdown_fraction * self.swing.duration
             ):
                 self.touchdown_time = t
-        cop = self._cop(state, gain)
+        self._heading = self.yaw if self._turn is None else float(self._turn(t)[0][0])
+        if self.phase is Phase.SWING:
+            assert self.swing is not None
+            cop = self._swing_cop(state, self.swing.contact_time - t)
+        else:
+            cop = self._cop(state, gain)
         self.cop = cop
         free_acc = foot_task_acc(free, pos=pos, vel=vel, acc=acc, yaw=self.yaw, gains=st.foot)
         return single_support(
@@ -173,8 +259,8 @@ class SteppingControlSystem:
             support=self.support,
             cop_xy=cop,
             com_height=height,
-            yaw=self.yaw,
+            yaw=self._heading,
             free_acc=free_acc,
-            gains=cfg.balance,
+            gains=self._balance_gains(),
             gravity=cfg.gravity,
         )

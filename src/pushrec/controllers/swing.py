@@ -54,18 +54,82 @@ class Quintic:
         return x, v, a
 
 
+class Path:
+    """One coordinate's path: quintic moves to goals in fixed time windows, holding between.
+
+    ``moves`` are ``(t_start, t_end, goal)``, in order. :meth:`plan` rebuilds the pieces from a
+    time ``t`` and the desired state there: the move under way is re-planned from that state to
+    its goal over what is left of its window; a gap before the next move is a smooth stop (the
+    velocity decays to zero); the coordinate holds its last goal after the last window.
+    """
+
+    def __init__(self, t: float, x0: np.ndarray, moves: list[tuple[float, float, float]]) -> None:
+        self.moves = list(moves)
+        self.pieces: list[Quintic] = []
+        zero = np.zeros(1)
+        self.plan(t, np.atleast_1d(x0).astype(float), zero, zero)
+
+    def plan(self, t: float, x: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """Re-plan from time ``t`` and desired state ``(x, v, a)`` (each (1,))."""
+        pieces: list[Quintic] = []
+        tc = t
+        for t_start, t_end, goal in self.moves:
+            if t_end <= tc:
+                continue
+            if t_start > tc + 1e-9:
+                # A smooth stop until the move starts (an exact hold when at rest).
+                rest = x + v * (t_start - tc) / 2
+                pieces.append(Quintic.plan(tc, t_start, x, v, a, rest))
+                x, v, a, tc = rest, np.zeros(1), np.zeros(1), t_start
+            pieces.append(Quintic.plan(tc, t_end, x, v, a, np.array([goal])))
+            x, v, a, tc = np.array([goal]), np.zeros(1), np.zeros(1), t_end
+        if not pieces:
+            pieces.append(Quintic.plan(tc, tc, x, np.zeros(1), np.zeros(1), x))
+        self.pieces = pieces
+
+    def retarget(self, t: float, goals: list[float]) -> None:
+        """New goals for the moves (same windows), re-planned from the desired state at ``t``."""
+        x, v, a = self(t)
+        self.moves = [(t0, t1, g) for (t0, t1, _), g in zip(self.moves, goals, strict=True)]
+        self.plan(t, x, v, a)
+
+    def _piece(self, t: float) -> Quintic:
+        for q in self.pieces:
+            if t < q.t1:
+                return q
+        return self.pieces[-1]
+
+    def positions(self, ts: np.ndarray) -> np.ndarray:
+        """Positions (len(ts),) at many times at once."""
+        return np.array([self(float(t))[0][0] for t in np.atleast_1d(ts)])
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration (each (1,)) at time t."""
+        return self._piece(t)(t)
+
+
 class SwingTrajectory:
     """Sole-centre path of a swing: lift to a clearance, travel, come down below the floor.
 
-    The vertical part rises to ``peak`` over the first ``rise_fraction`` of the swing, then
-    descends to ``-depth`` at the end (the path ends below the floor so that the foot lands
-    firmly) and stays there; :attr:`contact_time` is when the path crosses the floor.
-    The horizontal part is a quintic per axis ending at ``t0 + travel_fraction·duration``,
-    re-planned from the current desired state whenever the target moves. To keep the swing foot
-    clear of the support foot, a target on the far side of the support foot (a crossing step)
-    first moves along the foot's axis until it is ``crossing_distance`` ahead of (or behind)
-    the support sole, clear of the support shin, then sideways; a target inside the keep-out
-    box (where the soles would overlap) is moved to its nearest edge.
+    An ordinary step rises to ``start + clearance`` over the first ``rise_fraction`` of
+    ``duration``, then descends to ``-depth`` at the end (the path ends below the floor so that
+    the foot lands firmly) and stays there; :attr:`contact_time` is when the path crosses the
+    floor. Its horizontal part is a quintic per axis ending at ``t0 + travel_fraction·duration``,
+    re-planned from the current desired state whenever the target moves. A target in the band
+    ahead of or behind the support foot (a tandem step) first moves along the foot's axis until
+    it is ``crossing_distance`` ahead of (or behind) the support sole, clear of the support
+    shin, then sideways; a target inside the keep-out box (where the soles would overlap) is
+    moved to its nearest edge.
+
+    A crossing step (``crossing``: the caller's choice when the swing starts; the stepping
+    controller makes it when the LIPM capture point is beyond the support foot's far side, so
+    that the push's direction decides, not a learned offset) takes ``crossing_duration`` in
+    three stages so that the swing foot passes in front of (or behind) the support foot and
+    shin, high: until ``crossing_lift_fraction`` it rises to
+    ``crossing_clearance`` above the floor and moves along x to ``crossing_distance`` ahead of
+    (behind) the support sole; until ``crossing_over_fraction`` it moves sideways to the
+    target's y at that height; then it moves along x to the target and comes down. It may land
+    anywhere beyond the support sole's far edge; a target that moves back is held at that edge.
     """
 
     def __init__(
@@ -81,35 +145,59 @@ class SwingTrajectory:
         travel_fraction: float,
         keep_out: tuple[np.ndarray, np.ndarray],
         crossing_distance: float,
-        crossing_x_fraction: float,
+        tandem_x_fraction: float,
+        crossing_duration: float,
+        crossing_clearance: float,
+        crossing_lift_fraction: float,
+        crossing_over_fraction: float,
         retarget_tolerance: float,
         max_step: float,
+        crossing: bool = False,
     ) -> None:
         self.t0 = t0
-        self.duration = duration
-        self.t_travel = t0 + travel_fraction * duration
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
         self.crossing_distance = crossing_distance
-        self.crossing_x_fraction = crossing_x_fraction
+        self.tandem_x_fraction = tandem_x_fraction
         self.retarget_tolerance = retarget_tolerance
         self.max_step = max_step
-        z0 = np.array([start[2]])
-        zero = np.zeros(1)
-        peak = np.array([max(start[2], 0.0) + clearance])
-        t_peak = t0 + rise_fraction * duration
-        self._rise = Quintic.plan(t0, t_peak, z0, zero, zero, peak)
-        self._fall = Quintic.plan(t_peak, t0 + duration, peak, zero, zero, np.array([-depth]))
-        ts = np.linspace(t_peak, t0 + duration, 200)
-        z = self._fall.positions(ts)[:, 0]
-        self.contact_time = float(ts[np.argmax(z <= 0.0)]) if np.any(z <= 0.0) else t0 + duration
-        self.target_xy = np.full(2, np.nan)
         self._side = float(np.sign(start[1] - self.keep_centre[1])) or 1.0
-        zero2 = np.zeros(2)
-        self._x = Quintic.plan(t0, self.t_travel, start[:1], zero2[:1], zero2[:1], start[:1])
-        self._y = Quintic.plan(t0, self.t_travel, start[1:2], zero2[:1], zero2[:1], start[1:2])
+        self.target_xy = np.full(2, np.nan)
+        self.crossing = False
+        first = self.reachable(target_xy)
+        self.crossing = crossing
+        self.ahead = -1.0 if first[0] - self.keep_centre[0] < -self.keep_half[0] else 1.0
+        self.t_lift = t0 + crossing_lift_fraction * crossing_duration
+        if self.crossing:
+            self.duration = crossing_duration
+            self.t_travel = t0 + crossing_duration
+            t_over = t0 + crossing_over_fraction * crossing_duration
+            z_moves = [(t0, self.t_lift, crossing_clearance), (t_over, self.t_travel, -depth)]
+            clear_x = float(self.keep_centre[0] + self.ahead * crossing_distance)
+            self._cx = Path(
+                t0, start[:1], [(t0, self.t_lift, clear_x), (t_over, self.t_travel, 0.0)]
+            )
+            self._cy = Path(t0, start[1:2], [(self.t_lift, t_over, float(start[1]))])
+        else:
+            self.duration = duration
+            self.t_travel = t0 + travel_fraction * duration
+            t_peak = t0 + rise_fraction * duration
+            peak = max(float(start[2]), 0.0) + clearance
+            z_moves = [(t0, t_peak, peak), (t_peak, t0 + duration, -depth)]
+        self._z = Path(t0, start[2:3], z_moves)
+        ts = np.linspace(z_moves[-1][0], z_moves[-1][1], 200)
+        z = self._z.positions(ts)
+        self.contact_time = float(ts[np.argmax(z <= 0.0)]) if np.any(z <= 0.0) else ts[-1]
+        zero = np.zeros(1)
+        self._x = Quintic.plan(t0, self.t_travel, start[:1], zero, zero, start[:1])
+        self._y = Quintic.plan(t0, self.t_travel, start[1:2], zero, zero, start[1:2])
         self._y_hold = self._y
         self._t_side = t0
         self.retarget(t0, target_xy)
+
+    @property
+    def side(self) -> float:
+        """+1 if the swing foot starts to the left of the support foot, −1 to its right."""
+        return self._side
 
     @classmethod
     def from_config(
@@ -120,8 +208,9 @@ class SwingTrajectory:
         start: np.ndarray,
         target_xy: np.ndarray,
         keep_out: tuple[np.ndarray, np.ndarray],
+        crossing: bool = False,
     ) -> SwingTrajectory:
-        """A swing with the timing, heights and crossing rule of ``controller.swing``."""
+        """A swing with the timing, heights and crossing rules of ``controller.swing``."""
         return cls(
             t0=t0,
             start=start,
@@ -133,26 +222,38 @@ class SwingTrajectory:
             travel_fraction=sw.travel_fraction,
             keep_out=keep_out,
             crossing_distance=sw.crossing_distance,
-            crossing_x_fraction=sw.crossing_x_fraction,
+            tandem_x_fraction=sw.tandem_x_fraction,
+            crossing_duration=sw.crossing_duration,
+            crossing_clearance=sw.crossing_clearance,
+            crossing_lift_fraction=sw.crossing_lift_fraction,
+            crossing_over_fraction=sw.crossing_over_fraction,
             retarget_tolerance=sw.retarget_tolerance,
             max_step=sw.max_step,
+            crossing=crossing,
         )
+
+    def beyond(self, spot: np.ndarray) -> bool:
+        """Whether a spot is beyond the support sole's far edge (where a crossing step lands)."""
+        return self._side * (spot[1] - self.keep_centre[1]) <= -self.keep_half[1] + 1e-9
 
     def _forbidden(self, rel: np.ndarray) -> bool:
         """Whether the swing foot cannot land here (``rel``: relative to the support sole).
 
-        Forbidden: overlapping soles, or a crossing step that would pass through the support
-        shin.
+        Forbidden: overlapping soles; for a swing that is not a crossing step, a spot on the
+        far side that it would reach through the support shin.
         """
         overlap = bool(np.all(np.abs(rel) < self.keep_half))
-        crossing = self._side * rel[1] < 0.0 and abs(rel[0]) < self.crossing_distance
-        return overlap or crossing
+        through = (
+            not self.crossing and self._side * rel[1] < 0.0 and abs(rel[0]) < self.crossing_distance
+        )
+        return overlap or through
 
     def reachable(self, target_xy: np.ndarray) -> np.ndarray:
         """The nearest landing spot to ``target_xy`` that is not forbidden (world, no yaw).
 
         Targets farther than ``max_step`` from the support sole are pulled in to that distance
-        (beyond it the swing leg would be straight: out of reach and singular).
+        (beyond it the swing leg would be straight: out of reach and singular). A crossing step
+        lands beyond the support sole's far edge.
         """
         target = np.asarray(target_xy, dtype=float)
         rel = target - self.keep_centre
@@ -160,13 +261,18 @@ class SwingTrajectory:
         if dist > self.max_step:
             rel = rel * (self.max_step / dist)
             target = self.keep_centre + rel
+        if self.crossing:
+            far = -self._side * self.keep_half[1]
+            if self._side * rel[1] > self._side * far:
+                rel = np.array([rel[0], far])
+            return self.keep_centre + rel
         if not self._forbidden(rel):
             return target.copy()
         sx = float(np.sign(rel[0])) or 1.0
         candidates = [
             np.array([rel[0], self._side * self.keep_half[1]]),  # beside, own side
             np.array([sx * self.keep_half[0], rel[1]]),  # ahead of / behind the support sole
-            np.array([sx * self.crossing_distance, rel[1]]),  # a crossing step, shin cleared
+            np.array([sx * self.crossing_distance, rel[1]]),  # a tandem step, shin cleared
         ]
         allowed = [c for c in candidates if not self._forbidden(c + np.sign(c - rel) * 1e-9)]
         best = min(allowed, key=lambda c: float(np.sum((c - rel) ** 2)))
@@ -183,14 +289,18 @@ class SwingTrajectory:
         if moved < self.retarget_tolerance or t >= self.t_travel:
             return
         self.target_xy = target
+        if self.crossing:
+            self._cx.retarget(t, [self._cx.moves[0][2], float(target[0])])
+            self._cy.retarget(t, [float(target[1])])
+            return
         x, vx, ax = self._x(t)
         y, vy, ay = self._y_at(t)
-        crossing = self._side * (target[1] - self.keep_centre[1]) < self.keep_half[1]
+        tandem = self._side * (target[1] - self.keep_centre[1]) < self.keep_half[1]
         t_side = t
-        if crossing:
+        if tandem:
             # Travel along x first (over a fraction of the remaining time), and start the
             # sideways motion once the x path is clear of the support shin.
-            t_x = t + self.crossing_x_fraction * (self.t_travel - t)
+            t_x = t + self.tandem_x_fraction * (self.t_travel - t)
             self._x = Quintic.plan(t, t_x, x, vx, ax, target[:1])
             ts = np.linspace(t, t_x, 50)
             xs = self._x.positions(ts)[:, 0]
@@ -215,10 +325,11 @@ class SwingTrajectory:
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position, velocity, acceleration (3,) at time t."""
-        x, vx, ax = self._x(t)
-        y, vy, ay = self._y_at(t)
-        seg = self._rise if t < self._rise.t1 else self._fall
-        z, vz, az = seg(t)
+        if self.crossing:
+            (x, vx, ax), (y, vy, ay) = self._cx(t), self._cy(t)
+        else:
+            (x, vx, ax), (y, vy, ay) = self._x(t), self._y_at(t)
+        z, vz, az = self._z(t)
         return np.concatenate([x, y, z]), np.concatenate([vx, vy, vz]), np.concatenate([ax, ay, az])
 
 
