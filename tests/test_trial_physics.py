@@ -137,6 +137,15 @@ def test_15x15_grid_holds_a_capture_point_and_a_fall(
     assert first(sim, push(force, angle), grid[::-1], {"fell"}) is not None
 
 
+def test_a_push_toward_the_stance_side_is_caught_by_a_crossing_step(sim: Simulation) -> None:
+    # 150 N to the right: the left foot must cross in front of the right (support) foot.
+    support = sim.initial_state().feet["right"].pos
+    r = sim.run(TrialSpec(push=push(150.0, 270.0)))
+    assert r.outcome == "stopped", r.outcome
+    assert r.actual_step[1] < support[1] - 0.13  # landed beyond the support foot's far side
+    assert np.linalg.norm(r.actual_step - r.desired_step) < 0.03  # where it was asked to
+
+
 def test_550N_stepping_30cm_short_falls(sim: Simulation) -> None:
     r = sim.run(TrialSpec(push=push(550.0, 0.0), offset=(-0.3, 0.0)))
     assert r.outcome == "fell"

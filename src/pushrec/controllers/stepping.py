@@ -5,7 +5,11 @@ free foot held raised. The decision event is the first control tick at which the
 CoM speed exceeds ``trigger_speed``: a state the robot senses, not knowledge of the push. From
 then on it swings the free foot along a minimum-jerk path to the location the Desired Step
 Location Calculator returns, re-querying it while the calculator accepts queries, and reports
-touchdown once the swing sole carries ``touchdown_force``.
+touchdown once the swing sole carries ``touchdown_force``. A push toward the support side (its
+LIPM point beyond the support foot at the decision event) gets a crossing step: the swing
+passes in front of the support foot (:class:`~pushrec.controllers.swing.SwingTrajectory`), the
+support CoP steers the capture point to ``crossing_landing`` and the torso turns by
+``crossing_turn`` so that the swing hip leads.
 """
 
 from __future__ import annotations
