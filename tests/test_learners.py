@@ -180,7 +180,7 @@ def test_online_experiment_with_an_offline_learner_fails_before_any_trial(
         raise AssertionError("a trial was started before the learner was checked")
 
     monkeypatch.setattr(online, "SequentialSweep", no_trials)
-    monkeypatch.setattr(online, "map_trials", no_trials)
+    monkeypatch.setattr(online, "map_configured", no_trials)
     cfg = compose_cfg("experiment=online_smoke", "learner=cubic", "cache.enabled=false")
     with pytest.raises(ValueError, match=r"experiment=online needs .*on-line.*learner=cubic"):
         online.run(cfg, tmp_path / "out")

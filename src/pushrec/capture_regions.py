@@ -17,7 +17,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from pushrec import evaluation as ev
-from pushrec.parallel import map_trials
+from pushrec.parallel import map_configured, map_trials
 from pushrec.protocols import offset_grid
 from pushrec.records import OUTCOMES, PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore
@@ -87,9 +87,7 @@ def sweep_regions(
         store=store,
     )
     specs = [TrialSpec(push=p, offset=(float(dx), float(dy))) for p in pushes for dx, dy in offsets]
-    sweep = map_trials(
-        cfg, specs, n_jobs=int(par.n_jobs), batch_size=int(par.batch_size), store=store
-    )
+    sweep = map_configured(cfg, specs, store=store)
     k = len(offsets)
     regions = [
         CaptureRegion(

@@ -17,7 +17,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from pushrec import evaluation as ev
-from pushrec.parallel import map_trials
+from pushrec.parallel import map_configured
 from pushrec.protocols import offset_grid
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.sectors import Outcomes, counts
@@ -79,15 +79,7 @@ def sweep_oracle(
     """
     offsets = offset_grid(n, span)
     specs = [TrialSpec(push=p, offset=(float(dx), float(dy))) for p in pushes for dx, dy in offsets]
-    par = cfg.parallel
-    sweep = map_trials(
-        cfg,
-        specs,
-        n_jobs=int(par.n_jobs),
-        batch_size=int(par.batch_size),
-        store=store,
-        desc=desc,
-    )
+    sweep = map_configured(cfg, specs, store=store, desc=desc)
     k = len(offsets)
     blocks = [sweep.results[i * k : (i + 1) * k] for i in range(len(pushes))]
     best = np.full(len(pushes), np.nan)

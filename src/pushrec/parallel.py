@@ -225,6 +225,27 @@ def map_trials(
     )
 
 
+def map_configured(
+    cfg: DictConfig,
+    specs: Sequence[TrialSpec],
+    *,
+    store: TrialStore | None = None,
+    learner: Learner | None = None,
+    desc: str = "trials",
+) -> Sweep:
+    """:func:`map_trials` on the workers and batch size that ``cfg.parallel`` sets."""
+    par = cfg.parallel
+    return map_trials(
+        cfg,
+        specs,
+        n_jobs=int(par.n_jobs),
+        batch_size=int(par.batch_size),
+        store=store,
+        learner=learner,
+        desc=desc,
+    )
+
+
 class SequentialSweep:
     """Trials one at a time in this process, through the same store as :func:`map_trials`.
 

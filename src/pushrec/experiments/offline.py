@@ -37,7 +37,7 @@ from pushrec.learners.base import (
 )
 from pushrec.learners.cubic import CubicOffset
 from pushrec.oracle import Oracle, oracle_summary, sweep_oracle
-from pushrec.parallel import Sweep, map_trials
+from pushrec.parallel import Sweep, map_configured
 from pushrec.protocols import offset_grid, push_grid, random_test_pushes
 from pushrec.records import OffsetSample, PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
@@ -74,16 +74,7 @@ def _key(p: PushSpec) -> tuple[float, float]:
 def _sweep(
     cfg: DictConfig, specs: list[TrialSpec], store: TrialStore | None, desc: str, **kw: Any
 ) -> Sweep:
-    par = cfg.parallel
-    return map_trials(
-        cfg,
-        specs,
-        n_jobs=int(par.n_jobs),
-        batch_size=int(par.batch_size),
-        store=store,
-        desc=desc,
-        **kw,
-    )
+    return map_configured(cfg, specs, store=store, desc=desc, **kw)
 
 
 def train(

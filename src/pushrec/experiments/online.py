@@ -2,7 +2,7 @@
 
 Three phases: ``pre`` (learning off), ``learn`` (learning on: every trial is followed by the
 learner's ``update``, sequentially, as on a robot), ``post`` (learning off, the same pushes as
-``pre``). The frozen phases are sweeps on all workers (:func:`pushrec.parallel.map_trials`),
+``pre``). The frozen phases are sweeps on all workers (:func:`pushrec.parallel.map_configured`),
 the learning phase a sequential one (:class:`pushrec.parallel.SequentialSweep`); every trial
 goes through the results store, keyed by the learner's state, so a different memory is never
 served a cached trial and an interrupted stream resumes.
@@ -22,7 +22,7 @@ from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import OnlineLearner, build, fingerprint, require, save_learner
 from pushrec.learners.rbf import RbfMemory
-from pushrec.parallel import SequentialSweep, Sweep, map_trials
+from pushrec.parallel import SequentialSweep, Sweep, map_configured
 from pushrec.protocols import streams
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
@@ -76,20 +76,12 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
     learner = require(build(cfg.learner), OnlineLearner, name=name, needed_by="experiment=online")
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
-    par = cfg.parallel
 
     def frozen_phase(phase: str) -> Sweep:
         """A phase with learning off: the learner as it is now, on every worker."""
         key = fingerprint(learner)
-        return map_trials(
-            cfg,
-            [TrialSpec(push=p, offset=None, learner_key=key) for p in pushes[phase]],
-            n_jobs=int(par.n_jobs),
-            batch_size=int(par.batch_size),
-            store=store,
-            learner=learner,
-            desc=phase,
-        )
+        specs = [TrialSpec(push=p, offset=None, learner_key=key) for p in pushes[phase]]
+        return map_configured(cfg, specs, store=store, learner=learner, desc=phase)
 
     try:
         pre = frozen_phase("pre")
