@@ -195,9 +195,10 @@ class MujocoBackend(SimulatorClock):
                 mujoco.mj_contactForce(m, d, i, f6)
                 fns.append(float(f6[0]))
         floor, owner = self._floor, self._geom_side
-        totals = {s: 0.0 for s in rb.SIDES}
-        moments = {s: np.zeros(3) for s in rb.SIDES}
+        # Sums in plain floats, in contact order (the same numbers as NumPy, faster).
+        sums = {s: [0.0, 0.0, 0.0, 0.0] for s in rb.SIDES}  # normal force, then its moment
         other = False
+        xyz = pos.tolist()
         for i in range(n):
             g1, g2 = geoms[i]
             if g1 != floor and g2 != floor:
@@ -206,11 +207,15 @@ class MujocoBackend(SimulatorClock):
             if side is None:
                 other = True
                 continue
-            totals[side] += fns[i]
-            moments[side] += fns[i] * pos[i]
+            fn, p, acc = fns[i], xyz[i], sums[side]
+            acc[0] += fn
+            acc[1] += fn * p[0]
+            acc[2] += fn * p[1]
+            acc[3] += fn * p[2]
         for s in rb.SIDES:
-            fn = totals[s]
-            self._contact[s] = (fn, moments[s] / fn if fn > 1e-9 else np.zeros(3))
+            fn, mx, my, mz = sums[s]
+            cop = np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3)
+            self._contact[s] = (fn, cop)
         self._other_contact = other
 
     # --- reading ----------------------------------------------------------------------------

@@ -119,6 +119,7 @@ class PybulletBackend(SimulatorClock):
         }
         link_names[rb.TORSO] = -1
         self._foot_link = {s: link_names[rb.foot_body(s)] for s in rb.SIDES}
+        self._foot_of = {v: k for k, v in self._foot_link.items()}
         for lk in robot.links:
             idx = link_names[lk.name]
             side = lk.side or "torso"
@@ -184,10 +185,11 @@ class PybulletBackend(SimulatorClock):
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         c, body = self.client, self.body
         forces = self.clip(torques).tolist()
-        sums = {side: [0.0, np.zeros(3)] for side in rb.SIDES}
+        sums = {side: [0.0, 0.0, 0.0, 0.0] for side in rb.SIDES}  # force, then force × CoP
         other = False
+        joints, torque_control = self.joints, pybullet.TORQUE_CONTROL
         for _ in range(n):
-            c.setJointMotorControlArray(body, self.joints, pybullet.TORQUE_CONTROL, forces=forces)
+            c.setJointMotorControlArray(body, joints, torque_control, forces=forces)
             if self._push is not None and self.push_active(self.steps):
                 pos, orn = c.getBasePositionAndOrientation(body)
                 rot = _rot(orn)
@@ -198,15 +200,20 @@ class PybulletBackend(SimulatorClock):
                 )
             c.stepSimulation()
             self.steps += 1
-            step_contacts, step_other = self._contacts()
+            step_contacts, step_other = self._contact_sums()
             other = other or step_other
-            for side, (fn, cop) in step_contacts.items():
-                sums[side][0] += fn
-                sums[side][1] = sums[side][1] + fn * cop
+            for side, (fn, mx, my, mz) in step_contacts.items():
+                acc = sums[side]
+                cx, cy, cz = (mx / fn, my / fn, mz / fn) if fn > 1e-9 else (0.0, 0.0, 0.0)
+                acc[0] += fn
+                acc[1] += fn * cx
+                acc[2] += fn * cy
+                acc[3] += fn * cz
         # PyBullet's contacts are impulsive: report the period's mean force (and its CoP), so a
         # landing impulse inside the period is not missed by sampling only its last step.
         self._period_contacts = {
-            side: (f / n, m / f if f > 1e-9 else np.zeros(3)) for side, (f, m) in sums.items()
+            side: (f / n, np.array([mx / f, my / f, mz / f]) if f > 1e-9 else np.zeros(3))
+            for side, (f, mx, my, mz) in sums.items()
         }
         self._period_other = other
 
@@ -233,19 +240,30 @@ class PybulletBackend(SimulatorClock):
         mujoco.mj_forward(self.model, d)
         self._synced_at = self.steps
 
-    def _contacts(self) -> tuple[Contacts, bool]:
-        totals = {s: [0.0, np.zeros(3)] for s in rb.SIDES}
+    def _contact_sums(self) -> tuple[dict[str, tuple[float, float, float, float]], bool]:
+        """Per foot: total normal force and its moment (Σ fₙ·p), in plain floats."""
+        totals = {s: [0.0, 0.0, 0.0, 0.0] for s in rb.SIDES}
         other = False
-        foot_of = {v: k for k, v in self._foot_link.items()}
+        foot_of = self._foot_of
         for cp in self.client.getContactPoints(bodyA=self.body, bodyB=self.plane):
             link, fn = cp[3], cp[9]
             side = foot_of.get(link)
             if side is None:
                 other = other or fn > 0.0
                 continue
-            totals[side][0] += fn
-            totals[side][1] = totals[side][1] + fn * np.asarray(cp[6])
-        out = {s: (t[0], t[1] / t[0] if t[0] > 1e-9 else np.zeros(3)) for s, t in totals.items()}
+            p, acc = cp[6], totals[side]
+            acc[0] += fn
+            acc[1] += fn * p[0]
+            acc[2] += fn * p[1]
+            acc[3] += fn * p[2]
+        return {s: (t[0], t[1], t[2], t[3]) for s, t in totals.items()}, other
+
+    def _contacts(self) -> tuple[Contacts, bool]:
+        sums, other = self._contact_sums()
+        out = {
+            s: (fn, np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3))
+            for s, (fn, mx, my, mz) in sums.items()
+        }
         return out, other
 
     def state(self) -> RobotState:

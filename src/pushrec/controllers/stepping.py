@@ -249,7 +249,7 @@ class SteppingControlSystem:
                 and t - (self.decision_time or t) >= sw.min_touchdown_fraction * self.swing.duration
             ):
                 self.touchdown_time = t
-        self._heading = self.yaw if self._turn is None else float(self._turn(t)[0][0])
+        self._heading = self.yaw if self._turn is None else self._turn.values(t)[0][0]
         if self.phase is Phase.SWING:
             assert self.swing is not None
             cop = self._swing_cop(state, self.swing.contact_time - t)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from pushrec.backends.base import FootState
@@ -11,13 +9,17 @@ from pushrec.config import FootTaskConfig, SwingConfig
 from pushrec.controllers.kinematics import rot_z, rotvec
 
 
-@dataclass(frozen=True)
 class Quintic:
     """Minimum-jerk polynomial from (x0, v0, a0) at t0 to (x1, 0, 0) at t1, per coordinate."""
 
-    t0: float
-    t1: float
-    coeffs: np.ndarray  # (6, d)
+    __slots__ = ("_rows", "coeffs", "t0", "t1")
+
+    def __init__(self, t0: float, t1: float, coeffs: np.ndarray) -> None:
+        self.t0, self.t1 = float(t0), float(t1)
+        self.coeffs = coeffs  # (6, d)
+        # Per coordinate, as plain floats: evaluating a few coordinates in Python is several
+        # times faster than NumPy on (6, d) arrays, and gives the same numbers.
+        self._rows = [tuple(col) for col in coeffs.T.tolist()]
 
     @classmethod
     def plan(
@@ -42,16 +44,25 @@ class Quintic:
         c = self.coeffs
         return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
 
+    def values(self, t: float) -> tuple[list[float], list[float], list[float]]:
+        """Position, velocity and acceleration at time t as lists (held after t1)."""
+        s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
+        xs, vs, acs = [], [], []
+        held = t >= self.t1
+        for c0, c1, c2, c3, c4, c5 in self._rows:
+            xs.append(c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5)))))
+            if held:
+                vs.append(0.0)
+                acs.append(0.0)
+            else:
+                vs.append(c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5))))
+                acs.append(2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5)))
+        return xs, vs, acs
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration at time t (held constant after t1)."""
-        s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
-        c = self.coeffs
-        x = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
-        v = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
-        a = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
-        if t >= self.t1:
-            v, a = np.zeros_like(v), np.zeros_like(a)
-        return x, v, a
+        x, v, a = self.values(t)
+        return np.array(x), np.array(v), np.array(a)
 
 
 class Path:
@@ -102,6 +113,10 @@ class Path:
     def positions(self, ts: np.ndarray) -> np.ndarray:
         """Positions (len(ts),) at many times at once."""
         return np.array([self(float(t))[0][0] for t in np.atleast_1d(ts)])
+
+    def values(self, t: float) -> tuple[list[float], list[float], list[float]]:
+        """Position, velocity and acceleration (each a one-element list) at time t."""
+        return self._piece(t).values(t)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration (each (1,)) at time t."""
@@ -326,11 +341,12 @@ class SwingTrajectory:
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position, velocity, acceleration (3,) at time t."""
         if self.crossing:
-            (x, vx, ax), (y, vy, ay) = self._cx(t), self._cy(t)
+            (x, vx, ax), (y, vy, ay) = self._cx.values(t), self._cy.values(t)
         else:
-            (x, vx, ax), (y, vy, ay) = self._x(t), self._y_at(t)
-        z, vz, az = self._z(t)
-        return np.concatenate([x, y, z]), np.concatenate([vx, vy, vz]), np.concatenate([ax, ay, az])
+            y_path = self._y_hold if t < self._t_side else self._y
+            (x, vx, ax), (y, vy, ay) = self._x.values(t), y_path.values(t)
+        z, vz, az = self._z.values(t)
+        return np.array(x + y + z), np.array(vx + vy + vz), np.array(ax + ay + az)
 
 
 def foot_task_acc(
