@@ -6,12 +6,14 @@ stance, Stopped State, falls) live with the end rules in :mod:`pushrec.outcome`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
 def omega(height: float, gravity: float) -> float:
     """LIPM natural frequency sqrt(g / z), 1/s."""
-    return float(np.sqrt(gravity / height))
+    return math.sqrt(gravity / height)
 
 
 def capture_point(
@@ -34,6 +36,6 @@ def stopping_energy(
         height: l, the average CoM height, m.
         gravity: g, m/s².
     """
-    x = np.asarray(com_rel_xy, dtype=float)
-    v = np.asarray(com_vel_xy, dtype=float)
-    return float(0.5 * v @ v + 0.5 * (gravity / height) * (x @ x))
+    x0, x1 = (float(c) for c in com_rel_xy)
+    v0, v1 = (float(c) for c in com_vel_xy)
+    return 0.5 * (v0 * v0 + v1 * v1) + 0.5 * (gravity / height) * (x0 * x0 + x1 * x1)

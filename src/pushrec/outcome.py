@@ -19,6 +19,7 @@ The rules read their own config blocks only (``trial``, ``stopped``, ``measures`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,10 +74,10 @@ class StoppedStateMonitor:
     def instantaneous(state: RobotState, support: str, th: StoppedConfig) -> bool:
         """Whether the state is under every threshold right now."""
         return (
-            float(np.linalg.norm(state.com_vel)) < th.com_speed
-            and float(np.linalg.norm(state.angmom)) < th.angular_momentum
-            and float(np.linalg.norm(state.com_acc)) < th.com_acceleration
-            and float(np.linalg.norm(state.angmom_rate)) < th.angular_momentum_rate
+            _norm(state.com_vel) < th.com_speed
+            and _norm(state.angmom) < th.angular_momentum
+            and _norm(state.com_acc) < th.com_acceleration
+            and _norm(state.angmom_rate) < th.angular_momentum_rate
             and state.feet[support].in_contact
             and not state.feet[other_side(support)].in_contact
             and not state.other_contact
@@ -90,6 +91,11 @@ class StoppedStateMonitor:
             return state.time - self.since >= self.th.dwell - 1e-9
         self.since = None
         return False
+
+
+def _norm(v: np.ndarray) -> float:
+    """Euclidean length of a short vector (plain floats: this runs every control tick)."""
+    return math.hypot(*v.tolist())
 
 
 def has_fallen(state: RobotState, min_com_height: float) -> bool:
@@ -121,6 +127,7 @@ class EndRules:
     ) -> None:
         self.trial, self.stopped = trial, stopped
         self.torso_com = np.asarray(torso_com, dtype=float)
+        self._torso_com = self.torso_com.tolist()
         self.t_end = t_end
         self.top = TopOfStance(height=lipm_height, gravity=gravity)
         self.monitor = StoppedStateMonitor(stopped)
@@ -129,11 +136,11 @@ class EndRules:
         self._lifted = False
 
     def _blown_up(self, s: RobotState, warnings: dict[str, int] | None) -> None:
-        if not (np.all(np.isfinite(s.com)) and np.all(np.isfinite(s.com_vel))):
+        if not all(math.isfinite(x) for x in s.com.tolist() + s.com_vel.tolist()):
             raise NumericalFailure(f"non-finite state at t = {s.time:.3f} s")
         if warnings is not None:
             raise NumericalFailure(f"simulator instability: {warnings}")
-        speed = float(np.linalg.norm(s.com_vel))
+        speed = _norm(s.com_vel)
         if speed > self.trial.max_com_speed:
             raise NumericalFailure(
                 f"numerically unstable: CoM speed {speed:.2f} m/s exceeds "
@@ -142,8 +149,12 @@ class EndRules:
 
     def _fallen(self, s: RobotState) -> bool:
         low = self.trial.fall_torso_height
-        torso_z = s.base_pos[2] + float(s.base_rot[2] @ self.torso_com)
-        return has_fallen(s, self.trial.fall_com_height) or (low is not None and torso_z < low)
+        if has_fallen(s, self.trial.fall_com_height):
+            return True
+        if low is None:
+            return False
+        r, c = s.base_rot[2].tolist(), self._torso_com
+        return float(s.base_pos[2]) + (r[0] * c[0] + r[1] * c[1] + r[2] * c[2]) < low
 
     def _lifts_off(self, s: RobotState, support: str) -> bool:
         """Whether the trailing foot is off the floor and clear of it."""

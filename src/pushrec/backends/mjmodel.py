@@ -16,6 +16,13 @@ from pushrec.backends.base import Dynamics, FootState, RobotState
 Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
 
 
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    """``idx`` as a slice if it is a run of consecutive addresses, else itself."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
 class ModelView:
     """Robot quantities of one ``MjModel``/``MjData`` pair, by name.
 
@@ -41,6 +48,10 @@ class ModelView:
             s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, rb.sole_site(s)) for s in rb.SIDES
         }
         self.total_mass = float(m.body_subtreemass[self.torso])
+        # The joints' qpos and qvel addresses as slices when contiguous (faster than indices).
+        self._q: slice | np.ndarray = _as_slice(self.qadr)
+        self._qd: slice | np.ndarray = _as_slice(self.vadr)
+        self._site = mujoco.mjtObj.mjOBJ_SITE
         self.reset_rates()
 
     def reset_rates(self) -> None:
@@ -67,7 +78,7 @@ class ModelView:
         feet = {}
         for s, sid in self.sole.items():
             vel6 = np.empty(6)
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, vel6, 0)
+            mujoco.mj_objectVelocity(m, d, self._site, sid, vel6, 0)
             fn, cop = contacts[s]
             pos = site_xpos[sid].copy()
             feet[s] = FootState(
@@ -89,8 +100,8 @@ class ModelView:
             base_rot=base_rot,
             base_lin_vel=qvel[0:3].copy(),
             base_ang_vel=base_rot @ qvel[3:6],
-            q=qpos[self.qadr],
-            qd=qvel[self.vadr],
+            q=qpos[self._q].copy(),
+            qd=qvel[self._qd].copy(),
             feet=feet,
             other_contact=other_contact,
         )

@@ -154,7 +154,7 @@ class MujocoBackend(SimulatorClock):
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         m, d = self.model, self.data
-        np.clip(torques, -self._limits, self._limits, out=d.ctrl)
+        np.minimum(np.maximum(torques, -self._limits), self._limits, out=d.ctrl)  # clipped
         remaining = n
         while remaining > 0:
             k = self.steps
@@ -237,7 +237,7 @@ class MujocoBackend(SimulatorClock):
     def unstable(self) -> bool:
         """Whether the simulator flagged a numerical instability (bad qacc, qpos or qvel)."""
         w = self.data.warning
-        return bool(w[self._bad[0]].number or w[self._bad[1]].number or w[self._bad[2]].number)
+        return any(w[i].number for i in self._bad)
 
     # --- pictures ---------------------------------------------------------------------------
     def render(

@@ -229,7 +229,11 @@ class PybulletBackend(SimulatorClock):
         offset = rot @ self._torso_com
         origin = np.asarray(pos) - offset
         w = np.asarray(ang)
-        v_origin = np.asarray(lin) - np.cross(w, offset)
+        (wx, wy, wz), (ox, oy, oz) = ang, offset.tolist()
+        # v_origin = v_com − ω × offset (np.cross costs ~100 µs here; the same products)
+        v_origin = np.array(lin) - np.array(
+            [wy * oz - wz * oy, wz * ox - wx * oz, wx * oy - wy * ox]
+        )
         js = c.getJointStates(body, self.joints)
         d.qpos[0:3] = origin
         d.qpos[3:7] = _quat_wxyz(orn)
@@ -237,7 +241,15 @@ class PybulletBackend(SimulatorClock):
         d.qvel[0:3] = v_origin
         d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
         d.qvel[6:] = [s[1] for s in js]
-        mujoco.mj_forward(self.model, d)
+        # What the view reads, and only that (no collision or constraint solve: the dynamics
+        # model never steps): kinematics, CoM frames, mass matrix, velocities, bias forces.
+        m = self.model
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_crb(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_passive(m, d)
+        mujoco.mj_rne(m, d, 0, d.qfrc_bias)
         self._synced_at = self.steps
 
     def _contact_sums(self) -> tuple[dict[str, tuple[float, float, float, float]], bool]:

@@ -16,10 +16,9 @@ import math
 
 import numpy as np
 
-from pushrec import lipm
 from pushrec.backends.base import RobotState
 from pushrec.config import BalanceConfig
-from pushrec.controllers.kinematics import clamp_to_foot, rot_z, rotvec
+from pushrec.controllers.kinematics import clamp_to_foot, heading_error
 
 
 def dcm_cop(
@@ -38,10 +37,14 @@ def dcm_cop(
         (cop_xy, capture_point_xy), world frame, m.
     """
     foot = state.feet[support]
-    height = max(float(state.com[2] - foot.pos[2]), 0.1)
-    xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, gravity)
-    cop = target_xy + gain * (xi - target_xy)
-    return clamp_to_foot(cop, foot.pos, foot.rot, foot_half - margin), xi
+    cx, cy, cz = state.com.tolist()
+    vx, vy, _ = state.com_vel.tolist()
+    height = max(cz - float(foot.pos[2]), 0.1)
+    k = math.sqrt(height / gravity)
+    xi_x, xi_y = cx + vx * k, cy + vy * k  # the LIPM capture point
+    tx, ty = float(target_xy[0]), float(target_xy[1])
+    cop = np.array([tx + gain * (xi_x - tx), ty + gain * (xi_y - ty)])
+    return clamp_to_foot(cop, foot.pos, foot.rot, foot_half - margin), np.array([xi_x, xi_y])
 
 
 def ground_wrench(
@@ -79,7 +82,7 @@ def ground_wrench(
         gains.max_normal_force * weight,
     )
     # Orientation PD as a desired rate of angular momentum about the CoM.
-    err = rotvec(rot_z(yaw) @ state.base_rot.T).tolist()
+    err = heading_error(yaw, state.base_rot)
     ldx = gains.orient_kp * err[0] - gains.orient_kd * w[0]
     ldy = gains.orient_kp * err[1] - gains.orient_kd * w[1]
     dx, dy = cx - com[0], cy - com[1]

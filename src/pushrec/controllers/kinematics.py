@@ -35,13 +35,30 @@ def rot_z(angle: float) -> np.ndarray:
 
 def rotvec(rot: np.ndarray) -> np.ndarray:
     """Rotation vector (axis × angle, rad) of a rotation matrix."""
-    r = rot.tolist()  # plain floats: this runs every control tick
+    return np.array(_rotvec(rot.tolist()))  # plain floats: this runs every control tick
+
+
+def heading_error(yaw: float, rot: np.ndarray) -> list[float]:
+    """Rotation vector of ``rot_z(yaw) · rotᵀ``: the turn from a frame to level heading ``yaw``.
+
+    Plain floats (a list of 3), for the orientation PDs that run every control tick.
+    """
+    c, s = math.cos(yaw), math.sin(yaw)
+    r = rot.tolist()
+    prod = [
+        [c * r[j][0] - s * r[j][1] for j in range(3)],
+        [s * r[j][0] + c * r[j][1] for j in range(3)],
+        [r[j][2] for j in range(3)],
+    ]
+    return _rotvec(prod)
+
+
+def _rotvec(r: list[list[float]]) -> list[float]:
     cos = min(1.0, max(-1.0, (r[0][0] + r[1][1] + r[2][2] - 1.0) / 2.0))
     angle = math.acos(cos)
-    w = np.array([r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]])
-    if angle < 1e-6:
-        return 0.5 * w
-    return angle / (2.0 * math.sin(angle)) * w
+    w = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]]
+    k = 0.5 if angle < 1e-6 else angle / (2.0 * math.sin(angle))
+    return [k * w[0], k * w[1], k * w[2]]
 
 
 def yaw_of(rot: np.ndarray) -> float:
@@ -152,7 +169,8 @@ def clamp_to_foot(
     point_xy: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray, half: np.ndarray
 ) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
-    yaw = yaw_of(sole_rot)
+    r = sole_rot.tolist()
+    yaw = math.atan2(r[1][0], r[0][0])
     c, s = math.cos(yaw), math.sin(yaw)
     px, py = float(sole_pos[0]), float(sole_pos[1])
     dx, dy = float(point_xy[0]) - px, float(point_xy[1]) - py

@@ -58,6 +58,8 @@ class StoppingControlSystem:
         sp = cfg.stopping
         names = rb.joint_names()
         self._idx = [names.index(f"{self.trailing}_{j}") for j in rb.JOINT_TYPES]
+        self._leg = slice(self._idx[0], self._idx[-1] + 1)  # the trailing leg's joints, in order
+        assert list(range(12))[self._leg] == self._idx
         q0 = state.q[self._idx].copy()
         goal = self._lifted_pose(state, sp.lift_height)
         lo, hi = kin.joint_ranges[self._idx].T
@@ -105,9 +107,10 @@ class StoppingControlSystem:
 
     def _trailing_qdd(self, state: RobotState) -> np.ndarray:
         sp = self.cfg.stopping
-        qd, vd, ad = self._path(state.time)
-        q, v = state.q[self._idx], state.qd[self._idx]
-        return ad + sp.joint_kp * (qd - q) + sp.joint_kd * (vd - v)
+        qd, vd, ad = self._path.values(state.time)
+        q, v = state.q[self._leg].tolist(), state.qd[self._leg].tolist()
+        kp, kd = sp.joint_kp, sp.joint_kd
+        return np.array([ad[i] + kp * (qd[i] - q[i]) + kd * (vd[i] - v[i]) for i in range(6)])
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""

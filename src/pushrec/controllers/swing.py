@@ -6,7 +6,12 @@ import numpy as np
 
 from pushrec.backends.base import FootState
 from pushrec.config import FootTaskConfig, SwingConfig
-from pushrec.controllers.kinematics import rot_z, rotvec
+from pushrec.controllers.kinematics import heading_error
+
+
+def _floats(z: np.ndarray | list[float] | float) -> list[float]:
+    """A scalar or a vector as a list of plain floats."""
+    return np.atleast_1d(np.asarray(z, dtype=float)).tolist()
 
 
 class Quintic:
@@ -27,15 +32,18 @@ class Quintic:
     ) -> Quintic:
         """Plan a segment; ``t1`` is at least one millisecond after ``t0``."""
         t = max(t1 - t0, 1e-3)
-        x0, v0, a0, x1 = (np.atleast_1d(np.asarray(z, dtype=float)) for z in (x0, v0, a0, x1))
-        # Residuals the cubic-to-quintic terms must make up at t1: position, velocity, accel.
-        d = x1 - x0 - v0 * t - 0.5 * a0 * t**2
-        vt = (-v0 - a0 * t) * t
-        at2 = -a0 * t**2
-        c3 = (10 * d - 4 * vt + 0.5 * at2) / t**3
-        c4 = (-15 * d + 7 * vt - at2) / t**4
-        c5 = (6 * d - 3 * vt + 0.5 * at2) / t**5
-        coeffs = np.vstack([x0, v0, 0.5 * a0, c3, c4, c5])
+        t2, t3, t4, t5 = t**2, t**3, t**4, t**5
+        cols = []
+        for x0_, v0_, a0_, x1_ in zip(*(_floats(z) for z in (x0, v0, a0, x1)), strict=True):
+            # Residuals the cubic-to-quintic terms must make up at t1: position, velocity, accel.
+            d = x1_ - x0_ - v0_ * t - 0.5 * a0_ * t2
+            vt = (-v0_ - a0_ * t) * t
+            at2 = -a0_ * t2
+            c3 = (10 * d - 4 * vt + 0.5 * at2) / t3
+            c4 = (-15 * d + 7 * vt - at2) / t4
+            c5 = (6 * d - 3 * vt + 0.5 * at2) / t5
+            cols.append((x0_, v0_, 0.5 * a0_, c3, c4, c5))
+        coeffs = np.array(cols).T.reshape(6, len(cols))
         return cls(t0, t0 + t, coeffs)
 
     def positions(self, ts: np.ndarray) -> np.ndarray:
@@ -112,7 +120,15 @@ class Path:
 
     def positions(self, ts: np.ndarray) -> np.ndarray:
         """Positions (len(ts),) at many times at once."""
-        return np.array([self(float(t))[0][0] for t in np.atleast_1d(ts)])
+        ts = np.atleast_1d(np.asarray(ts, dtype=float))
+        out = np.empty(len(ts))
+        # Each time on the first piece that ends after it (the last piece from its end on).
+        which = np.searchsorted([q.t1 for q in self.pieces], ts, side="right")
+        which = np.minimum(which, len(self.pieces) - 1)
+        for k in np.unique(which):
+            mask = which == k
+            out[mask] = self.pieces[k].positions(ts[mask])[:, 0]
+        return out
 
     def values(self, t: float) -> tuple[list[float], list[float], list[float]]:
         """Position, velocity and acceleration (each a one-element list) at time t."""
@@ -360,5 +376,5 @@ def foot_task_acc(
 ) -> np.ndarray:
     """Desired sole acceleration (linear, angular; world) from a PD about a path, foot flat."""
     lin = acc + gains.kp * (pos - foot.pos) + gains.kd * (vel - foot.lin_vel)
-    ang = gains.rot_kp * rotvec(rot_z(yaw) @ foot.rot.T) - gains.rot_kd * foot.ang_vel
+    ang = gains.rot_kp * np.array(heading_error(yaw, foot.rot)) - gains.rot_kd * foot.ang_vel
     return np.concatenate([lin, ang])

@@ -16,12 +16,18 @@ accelerations (12) are solved for.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from pushrec.backends.base import N_BASE, Dynamics, RobotState
 from pushrec.config import BalanceConfig
 from pushrec.controllers.balance import ground_wrench
 from pushrec.controllers.kinematics import Kinematics
+
+# The first generalized-velocity column of each leg's six joints.
+_LEG0 = {"left": N_BASE, "right": N_BASE + 6}
 
 
 def support_torques(
@@ -52,41 +58,150 @@ def support_torques(
         contact_damping: 1/s, gain that removes residual support-foot velocity.
         regularization: Tikhonov weight on v̇ (dimensionless, relative).
     """
-    m = dyn.mass_matrix
     jc = dyn.foot_jac[support]
-    nv = m.shape[0]
-    sup = slice(N_BASE + (0 if support == "left" else 6), N_BASE + (6 if support == "left" else 12))
-    fre = slice(N_BASE + (0 if free == "left" else 6), N_BASE + (6 if free == "left" else 12))
-    rhs_base = jc[:, 0:N_BASE].T @ wrench - dyn.bias[0:N_BASE]
-    rhs_contact = -dyn.foot_jacdot_v[support] - contact_damping * support_vel
-    # Scale the base rows (mass-sized) to unit size so the regularisation weighs rows alike.
-    scale = 1.0 / dyn.total_mass
-    if free_qdd is not None:
-        # Joint-space free leg: its accelerations are known; 12 unknowns (base, support leg).
-        cols = np.r_[0:N_BASE, sup]
-        a = np.empty((12, 12))
-        a[0:N_BASE] = m[0:N_BASE, cols] * scale
-        a[N_BASE:] = jc[:, cols]
-        b = np.concatenate([(rhs_base - m[0:N_BASE, fre] @ free_qdd) * scale, rhs_contact])
-        at = a.T
-        lhs = at @ a
-        lhs.flat[::13] += regularization**2
-        vdot = np.zeros(nv)
-        vdot[cols] = np.linalg.solve(lhs, at @ b)
-        vdot[fre] = free_qdd
-    else:
+    joint_space = free_qdd is not None
+    if not joint_space:
         assert free_acc is not None, "give free_acc or free_qdd"
-        jf = dyn.foot_jac[free]
-        a = np.empty((18, nv))
-        a[0:N_BASE] = m[0:N_BASE] * scale
-        a[6:12] = jc
-        a[12:18] = jf
-        b = np.concatenate([rhs_base * scale, rhs_contact, free_acc - dyn.foot_jacdot_v[free]])
-        at = a.T
-        lhs = at @ a
-        lhs.flat[:: nv + 1] += regularization**2
-        vdot = np.linalg.solve(lhs, at @ b)
-    return m[N_BASE:] @ vdot + dyn.bias[N_BASE:] - jc[:, N_BASE:].T @ wrench
+    tau = np.empty(dyn.mass_matrix.shape[0] - N_BASE)
+    ok = _support_torques(
+        dyn.mass_matrix,
+        dyn.bias,
+        jc,
+        dyn.foot_jacdot_v[support],
+        dyn.foot_jac[free],
+        dyn.foot_jacdot_v[free],
+        np.asarray(wrench, dtype=float),
+        np.asarray(support_vel, dtype=float),
+        np.asarray(free_qdd if joint_space else free_acc, dtype=float),
+        _LEG0[support],
+        _LEG0[free],
+        joint_space,
+        float(contact_damping),
+        float(regularization) ** 2,
+        1.0 / dyn.total_mass,
+        tau,
+    )
+    if not ok:
+        raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
+    return tau
+
+
+@njit(cache=True)
+def _support_torques(
+    m: np.ndarray,
+    bias: np.ndarray,
+    jc: np.ndarray,
+    jc_dv: np.ndarray,
+    jf: np.ndarray,
+    jf_dv: np.ndarray,
+    wrench: np.ndarray,
+    support_vel: np.ndarray,
+    task: np.ndarray,
+    sup0: int,
+    fre0: int,
+    joint_space: bool,
+    damping: float,
+    reg2: float,
+    scale: float,
+    tau: np.ndarray,
+) -> bool:
+    """The solve of :func:`support_torques`, compiled; writes ``tau``, False if singular.
+
+    ``task`` is the free leg's joint accelerations (``joint_space``) or its sole acceleration.
+    Rows of ``A v = b``: base rows scaled by ``scale`` (1/mass), contact rows, and (Cartesian
+    task) free-foot rows; the unknowns are all of v̇, or with a joint-space task only the
+    base and support-leg columns. ``(AᵀA + reg2·I) x = Aᵀb`` is solved by Cholesky.
+    """
+    nv = m.shape[0]
+    n = 12 if joint_space else nv
+    rows = 12 if joint_space else 18
+    cols = np.empty(n, dtype=np.int64)
+    for k in range(N_BASE):
+        cols[k] = k
+    if joint_space:
+        for k in range(6):
+            cols[N_BASE + k] = sup0 + k
+    else:
+        for k in range(N_BASE, nv):
+            cols[k] = k
+    a = np.empty((rows, n))
+    b = np.empty(rows)
+    for i in range(N_BASE):
+        r = 0.0  # base rows: M_b v̇ = J_c,bᵀ λ − h_b  (− M_b,free q̈_free)
+        for k in range(6):
+            r += jc[k, i] * wrench[k]
+        r -= bias[i]
+        if joint_space:
+            for k in range(6):
+                r -= m[i, fre0 + k] * task[k]
+        b[i] = r * scale
+        for j in range(n):
+            a[i, j] = m[i, cols[j]] * scale
+    for i in range(6):  # contact rows: J_c v̇ = −J̇_c v − k_c v_c
+        b[N_BASE + i] = -jc_dv[i] - damping * support_vel[i]
+        for j in range(n):
+            a[N_BASE + i, j] = jc[i, cols[j]]
+    if not joint_space:
+        for i in range(6):  # free-foot rows: J_f v̇ = a_f − J̇_f v
+            b[12 + i] = task[i] - jf_dv[i]
+            for j in range(n):
+                a[12 + i, j] = jf[i, j]
+    # Normal equations and their Cholesky factor (lower triangle, in place).
+    g = np.empty((n, n))
+    y = np.empty(n)
+    for i in range(n):
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(rows):
+                acc += a[k, i] * a[k, j]
+            g[i, j] = acc
+        g[i, i] += reg2
+        acc = 0.0
+        for k in range(rows):
+            acc += a[k, i] * b[k]
+        y[i] = acc
+    for j in range(n):
+        d = g[j, j]
+        for k in range(j):
+            d -= g[j, k] * g[j, k]
+        if not d > 0.0:
+            return False
+        d = np.sqrt(d)
+        g[j, j] = d
+        for i in range(j + 1, n):
+            acc = g[i, j]
+            for k in range(j):
+                acc -= g[i, k] * g[j, k]
+            g[i, j] = acc / d
+    for i in range(n):  # forward, then back substitution
+        acc = y[i]
+        for k in range(i):
+            acc -= g[i, k] * y[k]
+        y[i] = acc / g[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = y[i]
+        for k in range(i + 1, n):
+            acc -= g[k, i] * y[k]
+        y[i] = acc / g[i, i]
+    vdot = np.empty(nv)
+    if joint_space:
+        for k in range(N_BASE):
+            vdot[k] = y[k]
+        for k in range(6):
+            vdot[sup0 + k] = y[N_BASE + k]
+            vdot[fre0 + k] = task[k]
+    else:
+        for k in range(nv):
+            vdot[k] = y[k]
+    # Actuated rows: τ = M_a v̇ + h_a − J_c,aᵀ λ.
+    for i in range(nv - N_BASE):
+        acc = bias[N_BASE + i]
+        for k in range(nv):
+            acc += m[N_BASE + i, k] * vdot[k]
+        for k in range(6):
+            acc -= jc[k, N_BASE + i] * wrench[k]
+        tau[i] = acc
+    return True
 
 
 def flight_torques(dyn: Dynamics, qdd: np.ndarray) -> np.ndarray:
@@ -116,11 +231,17 @@ def reachable_com_height(
     height above the hip. ``lead`` (2,) is how far the hip will have moved horizontally by the
     time the foot gets there (e.g. the LIPM prediction of the CoM until touchdown).
     """
-    hip = state.base_pos + state.base_rot @ kin.hip_offset[side]
-    hip_xy = hip[:2] if lead is None else hip[:2] + lead
-    d2 = float(np.sum((foot_xy - hip_xy) ** 2))
-    hip_max = np.sqrt(max((reach * kin.leg_length) ** 2 - d2, 0.0))
-    return float(min(nominal, hip_max + (state.com[2] - hip[2])))
+    # The hip: the torso origin plus the rotated hip offset, in plain floats.
+    r = state.base_rot.tolist()
+    base = state.base_pos.tolist()
+    off = kin.hip_offset[side].tolist()
+    hip = [base[i] + (r[i][0] * off[0] + r[i][1] * off[1] + r[i][2] * off[2]) for i in range(3)]
+    hx, hy = (
+        (hip[0], hip[1]) if lead is None else (hip[0] + float(lead[0]), hip[1] + float(lead[1]))
+    )
+    d2 = (float(foot_xy[0]) - hx) ** 2 + (float(foot_xy[1]) - hy) ** 2
+    hip_max = math.sqrt(max((reach * kin.leg_length) ** 2 - d2, 0.0))
+    return min(nominal, hip_max + (float(state.com[2]) - hip[2]))
 
 
 def single_support(
