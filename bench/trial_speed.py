@@ -113,6 +113,13 @@ def profile(sim: Simulation) -> None:
         print(f"  {label:40s} {1e6 * cum / ticks:8.1f} µs  {100 * cum / total:5.1f} %")
 
 
+def peak_rss_mb() -> float:
+    """Peak resident memory of this process, MiB (``ru_maxrss`` is in KiB on Linux)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def main() -> None:
     """Measure and print."""
     ap = argparse.ArgumentParser(
@@ -143,6 +150,7 @@ def main() -> None:
     print(f"raw physics        {raw:10.0f} steps/s  (median of {args.repeats})")
     print(f"trial loop         {loop:10.0f} steps/s  (control at {hz:g} Hz)")
     print(f"ratio              {loop / raw:10.3f}")
+    print(f"peak memory        {peak_rss_mb():10.0f} MiB (resident, this process)")
     print(
         json.dumps(
             {
@@ -152,6 +160,7 @@ def main() -> None:
                 "ratio": round(loop / raw, 4),
                 "control_hz": hz,
                 "repeats": args.repeats,
+                "peak_rss_mb": round(peak_rss_mb(), 1),
             }
         )
     )

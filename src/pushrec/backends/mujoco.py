@@ -236,8 +236,7 @@ class MujocoBackend(SimulatorClock):
 
     def unstable(self) -> bool:
         """Whether the simulator flagged a numerical instability (bad qacc, qpos or qvel)."""
-        w = self.data.warning
-        return any(w[i].number for i in self._bad)
+        return bool(self.data.warning.number[self._bad].any())
 
     # --- pictures ---------------------------------------------------------------------------
     def render(
