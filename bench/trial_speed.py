@@ -14,7 +14,9 @@ import json
 import os
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -70,6 +72,45 @@ def loop_steps_per_s(sim: Simulation) -> tuple[float, int, dict[str, int]]:
         steps += round(r.end_time / dt)
         outcomes[r.outcome] = outcomes.get(r.outcome, 0) + 1
     return steps / (time.perf_counter() - t), steps, outcomes
+
+
+def physics_in_trials(sim: Simulation) -> float:
+    """Steps/s of the simulator's own step calls inside the trial loop (the loop's ceiling).
+
+    Times MuJoCo's ``mj_step1``/``mj_step2``/``mj_step`` or PyBullet's ``stepSimulation`` as
+    the fixed pushes run (a timer around each call, nothing else). The trials' physics is not
+    the raw reference's: pushes, two feet on the floor and crossing legs make more contacts
+    than standing still, so even a loop with no overhead would stay below ratio 1.
+    """
+    spent = [0.0]
+
+    def timed(f: Callable[..., Any]) -> Callable[..., Any]:
+        def g(*a: Any) -> Any:
+            t = time.perf_counter()
+            out = f(*a)
+            spent[0] += time.perf_counter() - t
+            return out
+
+        return g
+
+    be = sim.backend
+    if hasattr(be, "client"):  # PyBullet: the client's methods are looked up per call
+        be.client.stepSimulation = timed(be.client.stepSimulation)
+        _, steps, _ = loop_steps_per_s(sim)
+        del be.client.stepSimulation
+    else:
+        import mujoco
+
+        names = ("mj_step", "mj_step1", "mj_step2")
+        saved = {n: getattr(mujoco, n) for n in names}
+        for n in names:
+            setattr(mujoco, n, timed(saved[n]))
+        try:
+            _, steps, _ = loop_steps_per_s(sim)
+        finally:
+            for n in names:
+                setattr(mujoco, n, saved[n])
+    return steps / spent[0]
 
 
 # Where a control tick's time goes: (label, module file suffix, function) entry points whose
@@ -140,6 +181,7 @@ def main() -> None:
         speed, steps, outcomes = loop_steps_per_s(sim)
         loops.append(speed)
         raws.append(raw_steps_per_s(sim, steps))
+    inside = physics_in_trials(sim)
     if args.profile:
         profile(sim)
     sim.close()
@@ -150,6 +192,10 @@ def main() -> None:
     print(f"raw physics        {raw:10.0f} steps/s  (median of {args.repeats})")
     print(f"trial loop         {loop:10.0f} steps/s  (control at {hz:g} Hz)")
     print(f"ratio              {loop / raw:10.3f}")
+    print(
+        f"physics in trials  {inside:10.0f} steps/s  (the simulator's own calls in the loop: "
+        f"ceiling ratio {inside / raw:.3f})"
+    )
     print(f"peak memory        {peak_rss_mb():10.0f} MiB (resident, this process)")
     print(
         json.dumps(
@@ -161,6 +207,7 @@ def main() -> None:
                 "control_hz": hz,
                 "repeats": args.repeats,
                 "peak_rss_mb": round(peak_rss_mb(), 1),
+                "physics_in_trials_steps_per_s": round(inside, 1),
             }
         )
     )

@@ -52,6 +52,8 @@ class ModelView:
         self._q: slice | np.ndarray = _as_slice(self.qadr)
         self._qd: slice | np.ndarray = _as_slice(self.vadr)
         self._site = mujoco.mjtObj.mjOBJ_SITE
+        self._sides = tuple(self.sole)
+        self._soles = tuple(self.sole[side] for side in self._sides)
         self.reset_rates()
 
     def reset_rates(self) -> None:
@@ -63,29 +65,46 @@ class ModelView:
         """The robot's state at time ``t`` (rates by finite difference over the last sample)."""
         m, d = self.model, self.data
         mujoco.mj_subtreeVel(m, d)
-        b = self.torso
-        com = d.subtree_com[b].copy()
-        com_vel = d.subtree_linvel[b].copy()
-        angmom = d.subtree_angmom[b].copy()
+        b, (s0, s1) = self.torso, self._soles
+        vel = np.empty(12)  # the soles' (angular, linear) velocities
+        mujoco.mj_objectVelocity(m, d, self._site, s0, vel[0:6], 0)
+        mujoco.mj_objectVelocity(m, d, self._site, s1, vel[6:12], 0)
+        qpos, qvel, xpos, xmat = d.qpos, d.qvel, d.site_xpos, d.site_xmat
+        # One gather into a fresh buffer; the state's arrays are views of it.
+        buf = np.concatenate(
+            (
+                d.subtree_com[b],  # 0: com
+                d.subtree_linvel[b],  # 3: com_vel
+                d.subtree_angmom[b],  # 6: angmom
+                qpos[0:3],  # 9: base_pos
+                qvel[0:3],  # 12: base_lin_vel
+                qpos[self._q],  # 15: q (12)
+                qvel[self._qd],  # 27: qd (12)
+                d.xmat[b],  # 39: base_rot (9)
+                xpos[s0],  # 48: sole positions and rotations
+                xmat[s0],
+                xpos[s1],  # 60
+                xmat[s1],
+                vel,  # 72
+            )
+        )
+        com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         prev = self._prev
         if prev is not None and t > prev[0]:
             inv = 1.0 / (t - prev[0])
             self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
         self._prev = (t, com_vel, angmom)
-        base_rot = d.xmat[b].reshape(3, 3).copy()
-        qpos, qvel = d.qpos, d.qvel
-        site_xpos, site_xmat = d.site_xpos, d.site_xmat
+        base_rot = buf[39:48].reshape(3, 3)
         feet = {}
-        for s, sid in self.sole.items():
-            vel6 = np.empty(6)
-            mujoco.mj_objectVelocity(m, d, self._site, sid, vel6, 0)
-            fn, cop = contacts[s]
-            pos = site_xpos[sid].copy()
-            feet[s] = FootState(
+        for k, side in enumerate(self._sides):
+            at, v = 48 + 12 * k, 72 + 6 * k
+            fn, cop = contacts[side]
+            pos = buf[at : at + 3]
+            feet[side] = FootState(
                 pos=pos,
-                rot=site_xmat[sid].reshape(3, 3).copy(),
-                lin_vel=vel6[3:6],
-                ang_vel=vel6[0:3],
+                rot=buf[at + 3 : at + 12].reshape(3, 3),
+                lin_vel=buf[v + 3 : v + 6],
+                ang_vel=buf[v : v + 3],
                 normal_force=fn,
                 cop=cop if fn > 0 else pos,
             )
@@ -96,12 +115,12 @@ class ModelView:
             com_acc=self._acc[0],
             angmom=angmom,
             angmom_rate=self._acc[1],
-            base_pos=qpos[0:3].copy(),
+            base_pos=buf[9:12],
             base_rot=base_rot,
-            base_lin_vel=qvel[0:3].copy(),
+            base_lin_vel=buf[12:15],
             base_ang_vel=base_rot @ qvel[3:6],
-            q=qpos[self._q].copy(),
-            qd=qvel[self._qd].copy(),
+            q=buf[15:27],
+            qd=buf[27:39],
             feet=feet,
             other_contact=other_contact,
         )

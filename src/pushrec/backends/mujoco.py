@@ -236,7 +236,8 @@ class MujocoBackend(SimulatorClock):
 
     def unstable(self) -> bool:
         """Whether the simulator flagged a numerical instability (bad qacc, qpos or qvel)."""
-        return bool(self.data.warning.number[self._bad].any())
+        n = self.data.warning.number
+        return bool(n[self._bad[0]] or n[self._bad[1]] or n[self._bad[2]])
 
     # --- pictures ---------------------------------------------------------------------------
     def render(

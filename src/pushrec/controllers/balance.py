@@ -44,7 +44,8 @@ def dcm_cop(
     xi_x, xi_y = cx + vx * k, cy + vy * k  # the LIPM capture point
     tx, ty = float(target_xy[0]), float(target_xy[1])
     cop = np.array([tx + gain * (xi_x - tx), ty + gain * (xi_y - ty)])
-    return clamp_to_foot(cop, foot.pos, foot.rot, foot_half - margin), np.array([xi_x, xi_y])
+    half = (float(foot_half[0]) - margin, float(foot_half[1]) - margin)
+    return clamp_to_foot(cop, foot.pos, foot.rot, half), np.array([xi_x, xi_y])
 
 
 def ground_wrench(

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from pushrec import robot as rb
 
@@ -95,6 +96,18 @@ class Kinematics:
                 chain.append((node, np.asarray(node.pos, dtype=float), self._qi[node.name]))
                 node = by_name[node.parent]
             self._chains[side] = chain[::-1]
+        axes = {(1.0, 0.0, 0.0): 0, (0.0, 1.0, 0.0): 1, (0.0, 0.0, 1.0): 2}
+        if any(tuple(lk.axis) not in axes for ch in self._chains.values() for lk, _, _ in ch):
+            raise ValueError("leg joints must turn about a coordinate axis of their link")
+        # Each leg's chain as arrays for the compiled walk: offsets, joint indices, axes.
+        self._chain_arrays = {
+            side: (
+                np.array([off for _, off, _ in chain]),
+                np.array([qi for _, _, qi in chain], dtype=np.int64),
+                np.array([axes[tuple(lk.axis)] for lk, _, _ in chain], dtype=np.int64),
+            )
+            for side, chain in self._chains.items()
+        }
         by_joint = {lk.joint: lk.range_deg for lk in desc.links if lk.joint}
         self.joint_ranges = np.radians(np.array([by_joint[n] for n in names]))  # (12, 2), rad
 
@@ -122,11 +135,8 @@ class Kinematics:
 
     def sole(self, q: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
         """Sole centre position and foot rotation in the torso frame (walks one leg only)."""
-        pos, rot = np.zeros(3), np.eye(3)
-        for lk, offset, qi in self._chains[side]:
-            pos = pos + rot @ offset
-            rot = rot @ rot_axis(lk.axis, float(q[qi]))
-        return pos + rot @ self._sole_offset, rot
+        offsets, qidx, axes = self._chain_arrays[side]
+        return _chain_pose(offsets, qidx, axes, np.asarray(q, dtype=float), self._sole_offset)
 
     def leg_ik(
         self,
@@ -165,8 +175,39 @@ class Kinematics:
         )
 
 
+@njit(cache=True)
+def _chain_pose(
+    offsets: np.ndarray, qidx: np.ndarray, axes: np.ndarray, q: np.ndarray, tip: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pose of a point ``tip`` on the last link of a joint chain (compiled).
+
+    Joint k sits at ``offsets[k]`` in its parent's frame and turns by ``q[qidx[k]]`` about the
+    coordinate axis ``axes[k]`` (0: x, 1: y, 2: z). Returns (position (3,), rotation (3, 3)).
+    """
+    p = np.zeros(3)
+    r = np.eye(3)
+    for k in range(len(qidx)):
+        o = offsets[k]
+        for i in range(3):
+            p[i] += r[i, 0] * o[0] + r[i, 1] * o[1] + r[i, 2] * o[2]
+        c, s = np.cos(q[qidx[k]]), np.sin(q[qidx[k]])
+        a = (axes[k] + 1) % 3  # the two columns the rotation mixes: (a, b) = (y, z), (z, x), (x, y)
+        b = (axes[k] + 2) % 3
+        for i in range(3):
+            ra, rb = r[i, a], r[i, b]
+            r[i, a] = c * ra + s * rb
+            r[i, b] = c * rb - s * ra
+    pos = np.empty(3)
+    for i in range(3):
+        pos[i] = p[i] + r[i, 0] * tip[0] + r[i, 1] * tip[1] + r[i, 2] * tip[2]
+    return pos, r
+
+
 def clamp_to_foot(
-    point_xy: np.ndarray, sole_pos: np.ndarray, sole_rot: np.ndarray, half: np.ndarray
+    point_xy: np.ndarray,
+    sole_pos: np.ndarray,
+    sole_rot: np.ndarray,
+    half: np.ndarray | tuple[float, float],
 ) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
     r = sole_rot.tolist()

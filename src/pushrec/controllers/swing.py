@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec.backends.base import FootState
@@ -9,8 +11,17 @@ from pushrec.config import FootTaskConfig, SwingConfig
 from pushrec.controllers.kinematics import heading_error
 
 
+def _sign(x: float) -> float:
+    """−1, 0 or +1, as ``numpy.sign``."""
+    return float((x > 0.0) - (x < 0.0))
+
+
 def _floats(z: np.ndarray | list[float] | float) -> list[float]:
     """A scalar or a vector as a list of plain floats."""
+    if isinstance(z, list):
+        return [float(v) for v in z]
+    if isinstance(z, float | int):
+        return [float(z)]
     return np.atleast_1d(np.asarray(z, dtype=float)).tolist()
 
 
@@ -187,6 +198,8 @@ class SwingTrajectory:
     ) -> None:
         self.t0 = t0
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
+        self._centre = (float(self.keep_centre[0]), float(self.keep_centre[1]))
+        self._half = (float(self.keep_half[0]), float(self.keep_half[1]))
         self.crossing_distance = crossing_distance
         self.tandem_x_fraction = tandem_x_fraction
         self.retarget_tolerance = retarget_tolerance
@@ -267,16 +280,15 @@ class SwingTrajectory:
         """Whether a spot is beyond the support sole's far edge (where a crossing step lands)."""
         return self._side * (spot[1] - self.keep_centre[1]) <= -self.keep_half[1] + 1e-9
 
-    def _forbidden(self, rel: np.ndarray) -> bool:
-        """Whether the swing foot cannot land here (``rel``: relative to the support sole).
+    def _forbidden(self, rx: float, ry: float) -> bool:
+        """Whether the swing foot cannot land here (``rx, ry``: relative to the support sole).
 
         Forbidden: overlapping soles; for a swing that is not a crossing step, a spot on the
         far side that it would reach through the support shin.
         """
-        overlap = bool(np.all(np.abs(rel) < self.keep_half))
-        through = (
-            not self.crossing and self._side * rel[1] < 0.0 and abs(rel[0]) < self.crossing_distance
-        )
+        hx, hy = self._half
+        overlap = abs(rx) < hx and abs(ry) < hy
+        through = not self.crossing and self._side * ry < 0.0 and abs(rx) < self.crossing_distance
         return overlap or through
 
     def reachable(self, target_xy: np.ndarray) -> np.ndarray:
@@ -284,30 +296,36 @@ class SwingTrajectory:
 
         Targets farther than ``max_step`` from the support sole are pulled in to that distance
         (beyond it the swing leg would be straight: out of reach and singular). A crossing step
-        lands beyond the support sole's far edge.
+        lands beyond the support sole's far edge. (Plain floats: this runs every swing tick.)
         """
-        target = np.asarray(target_xy, dtype=float)
-        rel = target - self.keep_centre
-        dist = float(np.hypot(rel[0], rel[1]))
+        (kx, ky), (hx, hy) = self._centre, self._half
+        tx, ty = float(target_xy[0]), float(target_xy[1])
+        rx, ry = tx - kx, ty - ky
+        dist = float(np.hypot(rx, ry))  # libm's hypot (math.hypot rounds differently)
         if dist > self.max_step:
-            rel = rel * (self.max_step / dist)
-            target = self.keep_centre + rel
+            k = self.max_step / dist
+            rx, ry = rx * k, ry * k
+            tx, ty = kx + rx, ky + ry
         if self.crossing:
-            far = -self._side * self.keep_half[1]
-            if self._side * rel[1] > self._side * far:
-                rel = np.array([rel[0], far])
-            return self.keep_centre + rel
-        if not self._forbidden(rel):
-            return target.copy()
-        sx = float(np.sign(rel[0])) or 1.0
+            far = -self._side * hy
+            if self._side * ry > self._side * far:
+                ry = far
+            return np.array([kx + rx, ky + ry])
+        if not self._forbidden(rx, ry):
+            return np.array([tx, ty])
+        sx = 1.0 if rx == 0.0 else math.copysign(1.0, rx)
         candidates = [
-            np.array([rel[0], self._side * self.keep_half[1]]),  # beside, own side
-            np.array([sx * self.keep_half[0], rel[1]]),  # ahead of / behind the support sole
-            np.array([sx * self.crossing_distance, rel[1]]),  # a tandem step, shin cleared
+            (rx, self._side * hy),  # beside, own side
+            (sx * hx, ry),  # ahead of / behind the support sole
+            (sx * self.crossing_distance, ry),  # a tandem step, shin cleared
         ]
-        allowed = [c for c in candidates if not self._forbidden(c + np.sign(c - rel) * 1e-9)]
-        best = min(allowed, key=lambda c: float(np.sum((c - rel) ** 2)))
-        return self.keep_centre + best
+        allowed = [
+            (cx, cy)
+            for cx, cy in candidates
+            if not self._forbidden(cx + _sign(cx - rx) * 1e-9, cy + _sign(cy - ry) * 1e-9)
+        ]
+        bx, by = min(allowed, key=lambda c: (c[0] - rx) ** 2 + (c[1] - ry) ** 2)
+        return np.array([kx + bx, ky + by])
 
     def retarget(self, t: float, target_xy: np.ndarray) -> None:
         """Move the landing point; the path stays smooth from the current desired state."""
@@ -324,29 +342,31 @@ class SwingTrajectory:
             self._cx.retarget(t, [self._cx.moves[0][2], float(target[0])])
             self._cy.retarget(t, [float(target[1])])
             return
-        x, vx, ax = self._x(t)
-        y, vy, ay = self._y_at(t)
-        tandem = self._side * (target[1] - self.keep_centre[1]) < self.keep_half[1]
+        x, vx, ax = self._x.values(t)
+        y, vy, ay = (self._y_hold if t < self._t_side else self._y).values(t)
+        tx, ty = float(target[0]), float(target[1])
+        tandem = self._side * (ty - self._centre[1]) < self._half[1]
         t_side = t
         if tandem:
             # Travel along x first (over a fraction of the remaining time), and start the
             # sideways motion once the x path is clear of the support shin.
             t_x = t + self.tandem_x_fraction * (self.t_travel - t)
-            self._x = Quintic.plan(t, t_x, x, vx, ax, target[:1])
+            self._x = Quintic.plan(t, t_x, x, vx, ax, [tx])
             ts = np.linspace(t, t_x, 50)
             xs = self._x.positions(ts)[:, 0]
             clear = np.abs(xs - self.keep_centre[0]) >= self.crossing_distance
             t_side = float(ts[np.argmax(clear)]) if clear.any() else t_x
         else:
-            self._x = Quintic.plan(t, self.t_travel, x, vx, ax, target[:1])
+            self._x = Quintic.plan(t, self.t_travel, x, vx, ax, [tx])
         if t_side > t:
             # Hold y (decelerating smoothly) until t_side, then move.
-            self._y_hold = Quintic.plan(t, t_side, y, vy, ay, y + vy * (t_side - t) / 2)
-            y1 = self._y_hold(t_side - 1e-9)[0]
-            self._y = Quintic.plan(t_side, self.t_travel, y1, np.zeros(1), np.zeros(1), target[1:2])
+            rest = [y[0] + vy[0] * (t_side - t) / 2]
+            self._y_hold = Quintic.plan(t, t_side, y, vy, ay, rest)
+            y1 = self._y_hold.values(t_side - 1e-9)[0]
+            self._y = Quintic.plan(t_side, self.t_travel, y1, [0.0], [0.0], [ty])
             self._t_side = t_side
         else:
-            self._y = Quintic.plan(t, self.t_travel, y, vy, ay, target[1:2])
+            self._y = Quintic.plan(t, self.t_travel, y, vy, ay, [ty])
             self._t_side = t
 
     def _y_at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
