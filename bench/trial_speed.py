@@ -77,17 +77,18 @@ def loop_steps_per_s(sim: Simulation) -> tuple[float, int, dict[str, int]]:
 def physics_in_trials(sim: Simulation) -> float:
     """Steps/s of the simulator's own step calls inside the trial loop (the loop's ceiling).
 
-    Times MuJoCo's ``mj_step1``/``mj_step2``/``mj_step`` or PyBullet's ``stepSimulation`` as
-    the fixed pushes run (a timer around each call, nothing else). The trials' physics is not
+    Times MuJoCo's ``mj_step1``/``mj_step2``/``mj_step`` or PyBullet's ``stepSimulation`` and
+    ``setJointMotorControlArray`` (the raw reference re-sends the torques too) as the fixed
+    pushes run (a timer around each call, nothing else). The trials' physics is not
     the raw reference's: pushes, two feet on the floor and crossing legs make more contacts
     than standing still, so even a loop with no overhead would stay below ratio 1.
     """
     spent = [0.0]
 
     def timed(f: Callable[..., Any]) -> Callable[..., Any]:
-        def g(*a: Any) -> Any:
+        def g(*a: Any, **k: Any) -> Any:
             t = time.perf_counter()
-            out = f(*a)
+            out = f(*a, **k)
             spent[0] += time.perf_counter() - t
             return out
 
@@ -95,9 +96,14 @@ def physics_in_trials(sim: Simulation) -> float:
 
     be = sim.backend
     if hasattr(be, "client"):  # PyBullet: the client's methods are looked up per call
-        be.client.stepSimulation = timed(be.client.stepSimulation)
-        _, steps, _ = loop_steps_per_s(sim)
-        del be.client.stepSimulation
+        names = ("stepSimulation", "setJointMotorControlArray")
+        for n in names:
+            setattr(be.client, n, timed(getattr(be.client, n)))
+        try:
+            _, steps, _ = loop_steps_per_s(sim)
+        finally:
+            for n in names:
+                delattr(be.client, n)
     else:
         import mujoco
 
