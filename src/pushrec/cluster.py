@@ -35,6 +35,10 @@ from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger(__name__)
 
+# Dask settings for the LocalCluster's workers (a running cluster's workers have their own:
+# DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False before `dask worker` does the same).
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
 
 class Engine(Protocol):
     """A place to run joblib tasks, open for the duration of a ``with`` block."""
@@ -165,6 +169,7 @@ class DaskEngine:
         return type(backend).__name__ == "DaskDistributedBackend"
 
     def __enter__(self) -> DaskEngine:
+        import dask
         import joblib
         from distributed import Client, LocalCluster
 
@@ -174,6 +179,9 @@ class DaskEngine:
                 quiet = logging.getLogger("distributed")
                 self._stack.callback(quiet.setLevel, quiet.level)
                 quiet.setLevel(logging.WARNING)
+                # Dask's statistical profiler samples each worker's stack every 10 ms: CPU
+                # taken from the trials (the workers inherit this config from their nannies).
+                self._stack.enter_context(dask.config.set(LOCAL_WORKER_CONFIG))
                 cluster = LocalCluster(
                     n_workers=self.n_workers,
                     threads_per_worker=1,
