@@ -346,6 +346,25 @@ def learning_curve_figure(
     return _save(fig, path)
 
 
+def _memory_offsets(
+    memory: Any, pts: np.ndarray, weights: list[np.ndarray], chunk: int = 1024
+) -> np.ndarray:
+    """Offsets (len(weights), networks, points, 2) of each weight set at ``pts`` (Eq. 5).
+
+    Evaluated ``chunk`` points at a time: the full (points × centres) Gaussian basis of the
+    figure's grid would take about 1.5 GB.
+    """
+    w = np.stack(weights, axis=2)  # (networks, centres, shots, 2)
+    n_net, n_centres = w.shape[0], w.shape[1]
+    w_flat = np.moveaxis(w, 1, 0).reshape(n_centres, -1)  # (centres, networks·shots·2)
+    out = np.empty((len(pts), w_flat.shape[1]))
+    for s in range(0, len(pts), chunk):
+        d2 = ((pts[s : s + chunk, None, :] - memory.centres[None, :, :]) ** 2).sum(axis=2)
+        out[s : s + chunk] = np.exp(-d2 / memory.radius**2) @ w_flat
+    out = out.reshape(len(pts), n_net, len(weights), 2)
+    return np.transpose(out, (2, 1, 0, 3))
+
+
 def memory_figure(
     memory: Any, shots: dict[int, np.ndarray], *, foot_size: tuple[float, float], path: Path
 ) -> Path:
@@ -367,17 +386,16 @@ def memory_figure(
     axis = np.linspace(-extent, extent, 121)
     gx, gy = np.meshgrid(axis, axis, indexing="xy")
     pts = np.column_stack([gx.ravel(), gy.ravel()])
-    d2 = ((pts[:, None, :] - memory.centres[None, :, :]) ** 2).sum(axis=2)
-    basis = np.exp(-d2 / memory.radius**2)  # (points, centres)
     rows, cols = len(shots), memory.networks
+    offsets = _memory_offsets(memory, pts, [w for _, w in sorted(shots.items())])
     fig, axes = plt.subplots(rows, cols, figsize=(1.6 * cols, 1.7 * rows + 0.6), squeeze=False)
     norm = LogNorm(vmin=0.03, vmax=0.3)
     im = None
     length, width = foot_size
-    for r, (count, weights) in enumerate(sorted(shots.items())):
+    for r, count in enumerate(sorted(shots)):
         for k in range(cols):
             ax = axes[r, k]
-            off = basis @ weights[k]
+            off = offsets[r, k]
             mag = np.clip(np.hypot(off[:, 0], off[:, 1]).reshape(gx.shape), 0.03, 0.3)
             im = ax.pcolormesh(axis, axis, mag, norm=norm, cmap="jet", shading="nearest")
             ax.add_patch(
