@@ -204,6 +204,8 @@ class PybulletBackend(SimulatorClock):
             other = other or step_other
             for side, (fn, mx, my, mz) in step_contacts.items():
                 acc = sums[side]
+                # Through the step's CoP (force × CoP, not the moment itself): the numbers of
+                # the step-by-step CoP average this backend has always reported.
                 cx, cy, cz = (mx / fn, my / fn, mz / fn) if fn > 1e-9 else (0.0, 0.0, 0.0)
                 acc[0] += fn
                 acc[1] += fn * cx

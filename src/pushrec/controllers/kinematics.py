@@ -210,8 +210,7 @@ def clamp_to_foot(
     half: np.ndarray | tuple[float, float],
 ) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
-    r = sole_rot.tolist()
-    yaw = math.atan2(r[1][0], r[0][0])
+    yaw = yaw_of(sole_rot)
     c, s = math.cos(yaw), math.sin(yaw)
     px, py = float(sole_pos[0]), float(sole_pos[1])
     dx, dy = float(point_xy[0]) - px, float(point_xy[1]) - py

@@ -343,7 +343,7 @@ class SwingTrajectory:
             self._cy.retarget(t, [float(target[1])])
             return
         x, vx, ax = self._x.values(t)
-        y, vy, ay = (self._y_hold if t < self._t_side else self._y).values(t)
+        y, vy, ay = self._y_path(t).values(t)
         tx, ty = float(target[0]), float(target[1])
         tandem = self._side * (ty - self._centre[1]) < self._half[1]
         t_side = t
@@ -369,18 +369,16 @@ class SwingTrajectory:
             self._y = Quintic.plan(t, self.t_travel, y, vy, ay, [ty])
             self._t_side = t
 
-    def _y_at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if t < self._t_side:
-            return self._y_hold(t)
-        return self._y(t)
+    def _y_path(self, t: float) -> Quintic:
+        """The sideways segment in force at time t (the hold before a tandem step's y move)."""
+        return self._y_hold if t < self._t_side else self._y
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position, velocity, acceleration (3,) at time t."""
         if self.crossing:
             (x, vx, ax), (y, vy, ay) = self._cx.values(t), self._cy.values(t)
         else:
-            y_path = self._y_hold if t < self._t_side else self._y
-            (x, vx, ax), (y, vy, ay) = self._x.values(t), y_path.values(t)
+            (x, vx, ax), (y, vy, ay) = self._x.values(t), self._y_path(t).values(t)
         z, vz, az = self._z.values(t)
         return np.array(x + y + z), np.array(vx + vy + vz), np.array(ax + ay + az)
 
