@@ -26,6 +26,8 @@ trial:
   fall_com_height: 0.65  # m, a fall (paper §IV-B)
   fall_torso_height: null  # m, torso CoM height that ends a trial as a fall (on-line: 0.85)
   max_com_speed: 5.0     # m/s: no push here gets the CoM past ~3 m/s; faster is a blow-up (error)
+  max_steps: 1           # capture steps a trial may take: 1 is the paper's trial; with N > 1 a
+                         # stopping stance that cannot stop steps again with the other foot
   second_step:           # the trailing foot back on the floor ends the trial as `stepped`
     force: 5.0           # N of normal force on it
     liftoff_height: 0.01 # m above the support sole: it had lifted off...

@@ -43,7 +43,7 @@ BLOCKS = {
     "gravity": "5e496ae9693a449b",
     "robot": "bd4296712f8e442c",
     "backend": "c99b29c69766cad1",
-    "trial": "3da20fce9066284a",
+    "trial": "b20a1b9d8069e253",  # trial.max_steps (default 1) added by issue 16
     "stopped": "75ace19c94d420b8",
     "measures": "e1da5a01e051a53c",
 }

@@ -79,3 +79,6 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
                          # commanding a floor wrench that is not there
   brace_kp: 100.0        # 1/s²
   brace_kd: 20.0         # 1/s
+  next_step:             # trial.max_steps > 1: when the stance gives up and steps again
+    margin: 0.02         # m: the LIPM capture point this far beyond the sole's CoP range
+    after: 0.05          # s after touchdown (the impact's transient passes first)

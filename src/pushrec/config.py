@@ -162,6 +162,14 @@ class SteppingConfig:
 
 
 @dataclass
+class NextStepConfig:
+    """When a stopping stance gives up and steps again (``trial.max_steps`` > 1 only)."""
+
+    margin: float = MISSING  # m: the LIPM capture point this far outside the sole's CoP range
+    after: float = MISSING  # s after touchdown before the rule may fire (impact transient)
+
+
+@dataclass
 class StoppingConfig:
     """Stopping Control System π_stop."""
 
@@ -176,6 +184,7 @@ class StoppingConfig:
     brace_after: float = MISSING  # s the new support foot may be off the floor before bracing
     brace_kp: float = MISSING  # 1/s², joint PD of the braced posture
     brace_kd: float = MISSING  # 1/s
+    next_step: NextStepConfig = field(default_factory=NextStepConfig)
 
 
 @dataclass
@@ -316,6 +325,7 @@ class TrialConfig:
     fall_com_height: float = MISSING  # m
     fall_torso_height: Optional[float] = MISSING  # noqa: UP045 - m, torso CoM; null: off
     max_com_speed: float = MISSING  # m/s; faster is a numerical blow-up (outcome error)
+    max_steps: int = MISSING  # capture steps a trial may take (1: the paper's one-step trial)
     second_step: SecondStepConfig = field(default_factory=SecondStepConfig)
 
 
@@ -566,6 +576,7 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             (f"push.{grid}.first_direction", _is_number, "a finite number of degrees"),
         )
     ),
+    ("trial.max_steps", lambda x: isinstance(x, int) and x >= 1, "a whole number of steps >= 1"),
     ("push.test.random.count", lambda x: x >= 1, "a whole number of pushes >= 1"),
     ("grid_sheet.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
