@@ -10,7 +10,10 @@ raises :class:`NumericalFailure`). The rules, in order:
    the torso's CoM below ``trial.fall_torso_height`` → ``fell``;
 3. in the stopping stance: the top of stance (minimum of Eq. 1) is tracked; the trailing foot
    back on the floor after it lifted off (or ``trial.second_step.liftoff_timeout`` after
-   touchdown) → ``stepped``; a Stopped State held for ``stopped.dwell`` → ``stopped``;
+   touchdown) → ``stepped``; a Stopped State held for ``stopped.dwell`` → ``stopped``.
+   With ``trial.max_steps`` > 1 only the last stance allowed can end as ``stepped``: before
+   it, the trailing foot coming down is the start of the next step (the control systems
+   step again); the measures (top of stance, stopping error) are those of the first stance;
 4. the time limit ``trial.duration``: ``stopped`` if the robot never needed a step and is in
    a Stopped State, else ``timeout``.
 
@@ -134,6 +137,7 @@ class EndRules:
         self._prev: RobotState | None = None
         self._stance_start: float | None = None
         self._lifted = False
+        self._stances = 0  # stopping stances begun
 
     def _blown_up(self, s: RobotState, warnings: dict[str, int] | None) -> None:
         if not all(math.isfinite(x) for x in s.com.tolist() + s.com_vel.tolist()):
@@ -162,29 +166,38 @@ class EndRules:
         height = trailing.pos[2] - s.feet[support].pos[2]
         return not trailing.in_contact and height > self.trial.second_step.liftoff_height
 
-    def _stance(self, s: RobotState, phase: Phase, support: str) -> str | None:
+    def _stance(self, s: RobotState, phase: Phase, support: str, final: bool) -> str | None:
         """Rules of the stopping stance: top of stance, a second step, the Stopped State."""
         prev = self._prev
         if self._stance_start is None:
             # Touchdown happened at the previous tick: its state opens the stance.
             assert prev is not None
             self._stance_start = prev.time
-            self.top.update(prev, support)
+            self._stances += 1
+            if self._stances == 1:
+                self.top.update(prev, support)
             self._lifted = self._lifts_off(prev, support)
         elif phase is Phase.STANCE and prev is not None:
             self._lifted = self._lifted or self._lifts_off(prev, support)
-        self.top.update(s, support)
+        if self._stances == 1:
+            self.top.update(s, support)
         second = self.trial.second_step
         trailing = s.feet[other_side(support)]
         late = s.time - self._stance_start > second.liftoff_timeout
-        if trailing.normal_force > second.force and (self._lifted or late):
+        if final and trailing.normal_force > second.force and (self._lifted or late):
             return "stepped"
         if self.monitor.update(s, support):
             return "stopped"
         return None
 
     def check(
-        self, s: RobotState, *, phase: Phase, support: str, warnings: dict[str, int] | None
+        self,
+        s: RobotState,
+        *,
+        phase: Phase,
+        support: str,
+        warnings: dict[str, int] | None,
+        final: bool = True,
     ) -> str | None:
         """The outcome if the trial ends at this state, else None.
 
@@ -193,6 +206,8 @@ class EndRules:
             phase: the phase the control systems report (after the previous tick).
             support: the side of the support foot.
             warnings: the simulator's instability warnings, or None when it has none.
+            final: whether the current (or next) stance is the last one allowed
+                (``trial.max_steps``): only then does the trailing foot coming down end it.
 
         Raises:
             NumericalFailure: at a blow-up.
@@ -201,10 +216,14 @@ class EndRules:
         try:
             if self._fallen(s):
                 return "fell"
-            if phase in (Phase.STANCE, Phase.BRACE) and (out := self._stance(s, phase, support)):
-                return out
+            if phase in (Phase.STANCE, Phase.BRACE):
+                if out := self._stance(s, phase, support, final):
+                    return out
+            elif self._stance_start is not None:
+                # A follow-up step: the stance is over; the next touchdown opens a new one.
+                self._stance_start, self._lifted, self.monitor.since = None, False, None
             if s.time >= self.t_end - 1e-9:
-                never_stepped = phase is Phase.BALANCE
+                never_stepped = phase is Phase.BALANCE and self._stances == 0
                 still = StoppedStateMonitor.instantaneous(s, support, self.stopped)
                 return "stopped" if never_stepped and still else "timeout"
             return None

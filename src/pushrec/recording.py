@@ -39,6 +39,9 @@ class ControlReport(Protocol):
     @property
     def decision_time(self) -> float | None: ...  # noqa: D102
 
+    @property
+    def steps(self) -> int: ...  # noqa: D102
+
 
 class TrialRecorder:
     """Per-tick record of one trial.
@@ -97,6 +100,7 @@ class TrialRecorder:
         res = TrialResult(outcome=outcome)
         res.end_time = end.time - t0
         res.final_com_vel = end.com_vel.copy()
+        res.steps = control.steps
         if control.decision_time is not None:
             res.decision_time = control.decision_time - t0
         if (q := control.query) is not None:

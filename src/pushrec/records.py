@@ -148,6 +148,7 @@ class TrialResult:
     top_of_stance_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
     final_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
     end_time: float = float("nan")
+    steps: int = 0  # capture steps that touched down (at most trial.max_steps)
     timeseries: dict[str, np.ndarray] | None = None
 
     @property
@@ -185,4 +186,5 @@ class TrialResult:
             "stopping_duration": num(self.stopping_duration),
             "final_com_velocity": vec(self.final_com_vel),
             "end_time": num(self.end_time),
+            "steps": int(self.steps),
         }

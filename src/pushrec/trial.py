@@ -84,7 +84,14 @@ class Simulation:
             gravity=self.ctrl.gravity,
         )
         hold = np.array([0.0, 0.0, self.trial_cfg.lift_height]) + self._hold_xy
-        return CaptureStep(self.ctrl, self.kin, calculator, support=SUPPORT, hold=hold)
+        return CaptureStep(
+            self.ctrl,
+            self.kin,
+            calculator,
+            support=SUPPORT,
+            hold=hold,
+            max_steps=self.trial_cfg.max_steps,
+        )
 
     def _settle(self) -> np.ndarray:
         tr = self.trial_cfg
@@ -174,7 +181,11 @@ class Simulation:
             s = be.state()
             warnings = be.warnings() if be.unstable() else None
             outcome = rules.check(
-                s, phase=control.phase, support=control.support, warnings=warnings
+                s,
+                phase=control.phase,
+                support=control.support,
+                warnings=warnings,
+                final=control.final_stance,
             )
             if outcome is not None:
                 return recorder.result(outcome, s, control, rules.top)

@@ -1,5 +1,10 @@
 """The control systems of one trial, in sequence: π_step until touchdown, then π_stop.
 
+With ``max_steps`` > 1 the sequence may go on: when the stopping stance reports that it cannot
+stop the robot (:meth:`~pushrec.controllers.stopping.StoppingControlSystem.needs_step`), a new
+π_step swings the trailing foot from where it is (its decision event at once, the calculator
+queried again from the new support foot), then a new π_stop, up to ``max_steps`` capture steps.
+
 Both classes come from config (``controller.stepping._target_``, ``controller.stopping._target_``),
 so a new stepping or stopping controller is one module plus one YAML file. What the trial
 needs to know of them — the phase, the support side, the CoP, the step query and the decision
@@ -32,6 +37,9 @@ class CaptureStep:
         calculator: the Desired Step Location Calculator.
         support: side of the support foot at the start.
         hold: (3,) where the free sole is held before the decision event, world, m.
+        max_steps: capture steps the robot may take (1: the paper's one-step trial). A
+            follow-up stepping controller is built with ``yaw`` (the stance's heading) and
+            ``decide_at_once=True``; a stopping controller needs ``needs_step(state)``.
     """
 
     def __init__(
@@ -42,12 +50,17 @@ class CaptureStep:
         *,
         support: str,
         hold: np.ndarray,
+        max_steps: int = 1,
     ) -> None:
         self.cfg, self.kin = cfg, kin
+        self.calculator = calculator
+        self.max_steps = max_steps
         self.stepping = get_class(cfg.stepping._target_)(
             cfg, kin, calculator, support=support, hold=hold
         )
+        self.first = self.stepping  # the first capture step (its query is the trial's)
         self.stopping: Any = None
+        self.steps = 0  # capture steps that have touched down
 
     @property
     def _active(self) -> Any:
@@ -71,20 +84,37 @@ class CaptureStep:
 
     @property
     def query(self) -> StepQuery | None:
-        """The last answer of the step-location calculator (None before the decision event)."""
-        return self.stepping.query
+        """The first capture step's last answer of the calculator (None before its decision)."""
+        return self.first.query
 
     @property
     def decision_time(self) -> float | None:
-        """Simulation time of the decision event, s (None before it)."""
-        return self.stepping.decision_time
+        """Simulation time of the first decision event, s (None before it)."""
+        return self.first.decision_time
+
+    @property
+    def final_stance(self) -> bool:
+        """Whether no further capture step may follow the current one."""
+        return self.steps >= self.max_steps
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""
+        if self.stopping is not None and not self.final_stance and self.stopping.needs_step(state):
+            self.stepping = get_class(self.cfg.stepping._target_)(
+                self.cfg,
+                self.kin,
+                self.calculator,
+                support=self.stopping.support,
+                hold=state.feet[self.stopping.trailing].pos.copy(),
+                yaw=self.stopping.yaw,
+                decide_at_once=True,
+            )
+            self.stopping = None
         if self.stopping is None:
             tau = self.stepping(state, dyn)
             if not self.stepping.touched_down:
                 return tau
+            self.steps += 1
             self.stopping = get_class(self.cfg.stopping._target_)(
                 self.cfg,
                 self.kin,

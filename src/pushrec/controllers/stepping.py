@@ -39,6 +39,8 @@ class SteppingControlSystem:
         support: side of the support foot.
         hold: (3,) where the free sole is held before the decision event, world, m.
         yaw: heading the torso and feet keep, rad.
+        decide_at_once: the decision event is the first tick (a follow-up step, taken because
+            the stopping stance before it could not stop the robot), not the trigger speed.
     """
 
     def __init__(
@@ -50,6 +52,7 @@ class SteppingControlSystem:
         support: str,
         hold: np.ndarray,
         yaw: float = 0.0,
+        decide_at_once: bool = False,
     ) -> None:
         self.cfg = cfg
         self.kin = kin
@@ -68,6 +71,8 @@ class SteppingControlSystem:
         self._turn: Quintic | None = None  # torso heading during a crossing step
         self._heading = yaw
         self._crossing_gains: BalanceConfig | None = None
+        self._at_once = decide_at_once
+        self._airborne = False  # the swing foot has been off the floor since the decision
 
     @property
     def heading(self) -> float:
@@ -199,7 +204,13 @@ class SteppingControlSystem:
         crossing: bool = False,
     ) -> SwingTrajectory:
         return SwingTrajectory.from_config(
-            self.cfg.swing, t0=t, start=start, target_xy=target, keep_out=keep, crossing=crossing
+            self.cfg.swing,
+            t0=t,
+            start=start,
+            target_xy=target,
+            keep_out=keep,
+            crossing=crossing,
+            side=1.0 if self.free == "left" else -1.0,
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
@@ -208,9 +219,8 @@ class SteppingControlSystem:
         support = state.feet[self.support]
         free = state.feet[self.free]
         t = state.time
-        if (
-            self.phase is Phase.BALANCE
-            and float(np.linalg.norm(state.com_vel[:2])) > st.trigger_speed
+        if self.phase is Phase.BALANCE and (
+            self._at_once or float(np.linalg.norm(state.com_vel[:2])) > st.trigger_speed
         ):
             self.phase = Phase.SWING
             self.decision_time = t
@@ -243,8 +253,12 @@ class SteppingControlSystem:
             )
             pos, vel, acc = self.swing(t)
             sw = cfg.swing
+            # A touchdown needs the swing foot to have been in the air (a follow-up step starts
+            # from the floor) and a minimum share of the swing behind it.
+            self._airborne = self._airborne or not free.in_contact
             if (
                 self.touchdown_time is None
+                and self._airborne
                 and free.normal_force > sw.touchdown_force
                 and t - (self.decision_time or t) >= sw.min_touchdown_fraction * self.swing.duration
             ):

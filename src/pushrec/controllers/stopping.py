@@ -13,12 +13,18 @@ robot tips over its edge), the stance is lost: the controller braces, holding th
 posture it had when the foot left with a joint PD through the contact-free equations of
 motion, rather than asking the floor for a wrench it cannot give (which drives the legs
 bang-bang at their torque limits while the robot falls).
+
+:meth:`StoppingControlSystem.needs_step` says when the stance cannot stop the robot: the LIPM
+capture point is more than ``next_step.margin`` beyond the CoP's reach on the sole (the CoP law
+can no longer bring it back), or the trailing foot came down again after it lifted. In a trial
+that allows more than one step (``trial.max_steps``) the robot then steps again.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from pushrec import lipm
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
@@ -71,6 +77,7 @@ class StoppingControlSystem:
         self._off_since: float | None = None  # when the support foot last left the floor
         self._off_q = state.q.copy()  # the joint posture it had then
         self.brace_time: float | None = None  # when the stance was given up, if it was
+        self._trailing_lifted = False
 
     @property
     def phase(self) -> Phase:
@@ -104,6 +111,28 @@ class StoppingControlSystem:
             ):
                 self.brace_time = state.time
         return self.brace_time is not None
+
+    def needs_step(self, state: RobotState) -> bool:
+        """Whether this stance cannot stop the robot and another step should be taken.
+
+        True ``next_step.after`` s after touchdown or later, while the stance holds, when the
+        LIPM capture point ξ lies more than ``next_step.margin`` outside the CoP's range on the
+        sole (in the sole's frame), or once the trailing foot, having lifted, is down again.
+        """
+        nxt = self.cfg.stopping.next_step
+        trailing = state.feet[self.trailing]
+        if not trailing.in_contact:
+            self._trailing_lifted = True
+        if self.brace_time is not None or state.time - self.t0 < nxt.after - 1e-9:
+            return False
+        if self._trailing_lifted and trailing.in_contact:
+            return True
+        foot = state.feet[self.support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
+        rel = foot.rot[:2, :2].T @ (xi - foot.pos[:2])
+        reach = self.kin.foot_half - self.cfg.balance.cop_margin + nxt.margin
+        return bool(abs(rel[0]) > reach[0] or abs(rel[1]) > reach[1])
 
     def _trailing_qdd(self, state: RobotState) -> np.ndarray:
         sp = self.cfg.stopping

@@ -195,6 +195,7 @@ class SwingTrajectory:
         retarget_tolerance: float,
         max_step: float,
         crossing: bool = False,
+        side: float | None = None,
     ) -> None:
         self.t0 = t0
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
@@ -204,7 +205,12 @@ class SwingTrajectory:
         self.tandem_x_fraction = tandem_x_fraction
         self.retarget_tolerance = retarget_tolerance
         self.max_step = max_step
-        self._side = float(np.sign(start[1] - self.keep_centre[1])) or 1.0
+        # Which side of the support foot the swing foot belongs on: given (the left foot's is
+        # the left, +1, even when a follow-up step starts with the feet in line or crossed), or
+        # where it starts.
+        if side is None:
+            side = float(np.sign(start[1] - self.keep_centre[1])) or 1.0
+        self._side = side
         self.target_xy = np.full(2, np.nan)
         self.crossing = False
         first = self.reachable(target_xy)
@@ -240,7 +246,7 @@ class SwingTrajectory:
 
     @property
     def side(self) -> float:
-        """+1 if the swing foot starts to the left of the support foot, −1 to its right."""
+        """+1 if the swing foot belongs on the support foot's left, −1 on its right."""
         return self._side
 
     @classmethod
@@ -253,8 +259,13 @@ class SwingTrajectory:
         target_xy: np.ndarray,
         keep_out: tuple[np.ndarray, np.ndarray],
         crossing: bool = False,
+        side: float | None = None,
     ) -> SwingTrajectory:
-        """A swing with the timing, heights and crossing rules of ``controller.swing``."""
+        """A swing with the timing, heights and crossing rules of ``controller.swing``.
+
+        ``side``: +1 for a swing foot that belongs on the support foot's left, −1 on its right
+        (None: the side it starts on).
+        """
         return cls(
             t0=t0,
             start=start,
@@ -274,6 +285,7 @@ class SwingTrajectory:
             retarget_tolerance=sw.retarget_tolerance,
             max_step=sw.max_step,
             crossing=crossing,
+            side=side,
         )
 
     def beyond(self, spot: np.ndarray) -> bool:

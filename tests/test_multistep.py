@@ -1,0 +1,75 @@
+"""Recovery in up to N steps (``trial.max_steps``): the trial, its rules and its physics."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+import numpy as np
+import pytest
+from omegaconf import DictConfig, OmegaConf
+
+from pushrec.config import ConfigError, validate
+from pushrec.records import PushSpec, TrialSpec
+from pushrec.trial import Simulation
+from tests.physics_audit import PhysicsAudit
+
+
+def test_max_steps_defaults_to_the_papers_one_step_and_must_be_a_whole_number_of_steps(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    cfg = compose_cfg()
+    assert cfg.trial.max_steps == 1
+    bad = OmegaConf.to_container(cfg)
+    bad["trial"]["max_steps"] = 0
+    with pytest.raises(ConfigError, match=r"trial.max_steps=0: expected a whole number of steps"):
+        validate(OmegaConf.create(bad))
+
+
+@pytest.fixture(scope="module")
+def three_steps(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
+    """A MuJoCo simulation whose trials may take up to three capture steps."""
+    sim = Simulation(compose_cfg("trial.max_steps=3"))
+    yield sim
+    sim.close()
+
+
+# 250 N forward: the pure-LIPM step lands short of where one stance could stop the robot.
+FORWARD_250 = PushSpec(force=250.0, angle_deg=0.0, duration=0.05)
+
+
+@pytest.mark.slow
+def test_a_push_one_step_cannot_stop_is_stopped_by_a_second_step_with_the_other_foot(
+    sim: Simulation, three_steps: Simulation
+) -> None:
+    one = sim.run(TrialSpec(push=FORWARD_250, offset=(0.0, 0.0)))
+    assert (one.outcome, one.steps) == ("stepped", 1)
+
+    t_push = three_steps.t0 + float(three_steps.cfg.trial.push_start)
+    audit = PhysicsAudit(three_steps, (t_push, t_push + 0.05))
+    try:
+        many = three_steps.run(TrialSpec(push=FORWARD_250, offset=(0.0, 0.0), record=True))
+    finally:
+        audit.close()
+    assert many.outcome == "stopped"
+    assert many.steps == 2
+    # The first step is the same step as in the one-step trial (same decision, same landing;
+    # the two simulations are built and settled apart, which leaves round-off of ~1e-14 m).
+    assert many.decision_time == one.decision_time
+    np.testing.assert_allclose(many.actual_step, one.actual_step, rtol=0, atol=1e-9)
+    # The supports alternate: right (initial), left (first step), right (second step), and the
+    # robot ends on the right foot with the left one lifted.
+    ts = many.timeseries
+    assert ts is not None
+    supports = [s for i, s in enumerate(ts["support"]) if i == 0 or s != ts["support"][i - 1]]
+    assert supports == ["right", "left", "right"]
+    assert ts["right_force"][-1] > 0.0 and ts["left_force"][-1] == 0.0
+    # Honest physics over all three phases: the push is the only external force and every
+    # torque stays within its limit.
+    assert audit.outside == 0
+    assert audit.over == 0
+
+
+@pytest.mark.slow
+def test_an_undisturbed_trial_takes_no_step_under_any_step_budget(three_steps: Simulation) -> None:
+    r = three_steps.run(TrialSpec(push=PushSpec(force=0.0, angle_deg=0.0, duration=0.05)))
+    assert (r.outcome, r.steps) == ("stopped", 0)
