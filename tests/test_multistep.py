@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from omegaconf import DictConfig, OmegaConf
 
 from pushrec.config import ConfigError, validate
 from pushrec.records import PushSpec, TrialSpec
 from pushrec.trial import Simulation
+from tests.conftest import pushrec, summary_of
 from tests.physics_audit import PhysicsAudit
 
 
@@ -73,3 +76,25 @@ def test_a_push_one_step_cannot_stop_is_stopped_by_a_second_step_with_the_other_
 def test_an_undisturbed_trial_takes_no_step_under_any_step_budget(three_steps: Simulation) -> None:
     r = three_steps.run(TrialSpec(push=PushSpec(force=0.0, angle_deg=0.0, duration=0.05)))
     assert (r.outcome, r.steps) == ("stopped", 0)
+
+
+@pytest.mark.slow  # two off-line smoke runs through the CLI
+def test_the_offline_test_takes_up_to_n_steps_while_training_stays_one_step(
+    tmp_path: Path,
+) -> None:
+    common = ("experiment=offline_smoke", f"cache.dir={tmp_path}/cache", "tracking=none")
+    one = summary_of(pushrec(*common, f"hydra.run.dir={tmp_path}/one"))
+    assert "test.max_steps" not in one  # the one-step report is as it was
+    many = summary_of(pushrec(*common, "trial.max_steps=3", f"hydra.run.dir={tmp_path}/three"))
+    # The training sweep is one-step whatever the budget: all of it comes from the store.
+    assert many["train.simulated"] == 0
+    assert many["train.reused"] == one["train.trials"]
+    assert many["test.simulated"] == 2 * many["test.trials"]  # the test trials are new ones
+    assert many["test.max_steps"] == 3
+    for who in ("lipm", "learned"):
+        within = [many[f"test.{who}.stopped_within.{k}"] for k in (1, 2, 3)]
+        assert within == sorted(within)
+        assert within[-1] == many[f"test.{who}.stopped"]
+    table = pd.read_csv(Path(f"{tmp_path}/three") / "test.csv")
+    assert table["lipm_steps"].between(0, 3).all()
+    assert table["learned_steps"].between(0, 3).all()

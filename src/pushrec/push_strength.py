@@ -88,6 +88,10 @@ def report(
             out[f"{name}.{key}_min"] = float(values.min())
             out[f"{name}.{key}_max"] = float(values.max())
     out["test.beyond_one_step_bound"] = int(beyond.sum())
+    if (n := int(cfg.trial.max_steps)) > 1:
+        # With N steps allowed: how many test pushes are beyond even the N-step bound.
+        bound_n = cb.bounds(angles, ctrl, robot, lipm_height=height, swing_time=swing, steps=(n,))
+        out[f"test.beyond_{n}_step_bound"] = int((dv > bound_n[n]).sum())
     for label, key in (("pure LIPM", "lipm"), ("learned", "learned")):
         out[f"test.{key}.stopped_within_one_step_bound"] = int((stops[label] & ~beyond).sum())
         out[f"test.{key}.stopped_beyond_one_step_bound"] = int((stops[label] & beyond).sum())

@@ -12,6 +12,9 @@
    grid's ranges (``test_random.*``), so that results cannot be tuned to the grid's points.
 5. Each set is also reported per direction sector and force band (:mod:`pushrec.sectors`,
    ``test.sector.*``, ``test.band.*``) and printed as a table at the end of the run.
+6. ``trial.max_steps=N`` (N > 1): the test trials may take up to N capture steps; the
+   training sweep and the oracle stay one-step (what is learned is the one-step capture point),
+   and the summary counts the pushes stopped within 1, …, N steps (``test.*.stopped_within.k``).
 """
 
 from __future__ import annotations
@@ -57,6 +60,19 @@ def test_config(cfg: DictConfig) -> DictConfig:
     assert isinstance(plain, dict)
     plain["backend"] = plain.pop("test_backend")
     return OmegaConf.create(plain)
+
+
+def one_step_config(cfg: DictConfig) -> DictConfig:
+    """The config with ``trial.max_steps=1``: the training sweep's and the oracle's.
+
+    The off-line learner learns one-step capture points (the paper's), and the oracle counts
+    them, whatever step budget the test trials get.
+    """
+    if int(cfg.trial.max_steps) == 1:
+        return cfg
+    one = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    one.trial.max_steps = 1
+    return one
 
 
 def _pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
@@ -125,7 +141,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         if not cfg.learner.get("load") and not isinstance(learner, NoOffset):
             need = "experiment=offline without learner.load=PATH"
             to_fit = require(learner, OfflineLearner, name=str(cfg.learner.name), needed_by=need)
-        tr = train(cfg, proto, store)
+        tr = train(one_step_config(cfg), proto, store)
         if to_fit is not None:
             to_fit.fit(tr["samples"])
         save_learner(learner, out_dir)
@@ -140,9 +156,10 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             if name != "test":
                 summary.update(_set_summary(name, ts["lipm_sweep"], ts["learned_sweep"]))
             if cfg.evaluate.oracle:
-                ts["oracle"] = _oracle(tcfg, proto, ts, store, name)
+                ts["oracle"] = _oracle(one_step_config(tcfg), proto, ts, store, name)
                 summary.update(oracle_summary(name, ts["oracle"], ts["learned"]))
             summary.update(_sector_report(name, ts, sectors, bands))
+            summary.update(_steps_summary(name, ts, int(tcfg.trial.max_steps)))
         for name, ts in tests.items():
             _write_test_table(
                 out_dir / f"{name}.csv", ts, sectors, total_mass=float(cfg.robot.total_mass)
@@ -172,6 +189,17 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     groups = [("sector", s.name) for s in sectors] + [("band", b.name) for b in bands]
     for name in tests:
         print(sec.table(summary, name, whos, groups))
+        if (steps := int(tcfg.trial.max_steps)) > 1:
+            within = {
+                who: "/".join(
+                    str(summary[f"{name}.{who}.stopped_within.{k}"]) for k in range(1, steps + 1)
+                )
+                for who in ("lipm", "learned")
+            }
+            print(
+                f"{name}: stopped within 1/…/{steps} steps: LIPM {within['lipm']}, "
+                f"learned {within['learned']} (of {summary[f'{name}.trials']})"
+            )
         lrn, lipm = summary[f"{name}.step_error_mean"], summary[f"{name}.lipm.step_error_mean"]
         print(f"{name}: step error (desired to actual), mean: learned {lrn:.3f}, LIPM {lipm:.3f} m")
     return summary
@@ -270,6 +298,21 @@ def _set_summary(prefix: str, lipm_sweep: Sweep, learned_sweep: Sweep) -> dict[s
     return out
 
 
+def _steps_summary(prefix: str, ts: dict[str, Any], max_steps: int) -> dict[str, Any]:
+    """With ``max_steps`` > 1: per learner, the pushes stopped within k = 1..N steps."""
+    if max_steps == 1:
+        return {}
+    out: dict[str, Any] = {f"{prefix}.max_steps": max_steps}
+    for who in ("lipm", "learned"):
+        res = ts[who]
+        for k in range(1, max_steps + 1):
+            out[f"{prefix}.{who}.stopped_within.{k}"] = sum(
+                r.outcome == "stopped" and r.steps <= k for r in res
+            )
+        out[f"{prefix}.{who}.fell"] = sum(r.outcome == "fell" for r in res)
+    return out
+
+
 def _oracle(
     cfg: DictConfig,
     proto: OfflineProtocolConfig,
@@ -304,6 +347,7 @@ def _sector_report(
 def _row(prefix: str, r: TrialResult) -> dict[str, Any]:
     return {
         f"{prefix}outcome": r.outcome,
+        f"{prefix}steps": r.steps,
         f"{prefix}stopping_error": r.stopping_error,
         f"{prefix}lipm_x": r.lipm_capture_point[0],
         f"{prefix}lipm_y": r.lipm_capture_point[1],
