@@ -80,5 +80,5 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
   brace_kp: 100.0        # 1/s²
   brace_kd: 20.0         # 1/s
   next_step:             # trial.max_steps > 1: when the stance gives up and steps again
-    margin: 0.02         # m: the LIPM capture point this far beyond the sole's CoP range
-    after: 0.05          # s after touchdown (the impact's transient passes first)
+    margin: 0.06         # m: the LIPM capture point this far beyond the sole's CoP range
+    after: 0.08          # s after touchdown (the impact's transient passes first)

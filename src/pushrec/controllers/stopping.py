@@ -16,8 +16,9 @@ bang-bang at their torque limits while the robot falls).
 
 :meth:`StoppingControlSystem.needs_step` says when the stance cannot stop the robot: the LIPM
 capture point is more than ``next_step.margin`` beyond the CoP's reach on the sole (the CoP law
-can no longer bring it back), or the trailing foot came down again after it lifted. In a trial
-that allows more than one step (``trial.max_steps``) the robot then steps again.
+can no longer bring it back). In a trial that allows more than one step (``trial.max_steps``)
+the robot then steps again. (The trailing foot grazing the floor is no reason to: the stance
+lifts it again, and the end rules judge the last stance allowed.)
 """
 
 from __future__ import annotations
@@ -77,7 +78,6 @@ class StoppingControlSystem:
         self._off_since: float | None = None  # when the support foot last left the floor
         self._off_q = state.q.copy()  # the joint posture it had then
         self.brace_time: float | None = None  # when the stance was given up, if it was
-        self._trailing_lifted = False
 
     @property
     def phase(self) -> Phase:
@@ -117,16 +117,11 @@ class StoppingControlSystem:
 
         True ``next_step.after`` s after touchdown or later, while the stance holds, when the
         LIPM capture point ξ lies more than ``next_step.margin`` outside the CoP's range on the
-        sole (in the sole's frame), or once the trailing foot, having lifted, is down again.
+        sole (in the sole's frame).
         """
         nxt = self.cfg.stopping.next_step
-        trailing = state.feet[self.trailing]
-        if not trailing.in_contact:
-            self._trailing_lifted = True
         if self.brace_time is not None or state.time - self.t0 < nxt.after - 1e-9:
             return False
-        if self._trailing_lifted and trailing.in_contact:
-            return True
         foot = state.feet[self.support]
         height = max(float(state.com[2] - foot.pos[2]), 0.1)
         xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
