@@ -7,6 +7,7 @@ defaults:
   - robot: table1
   - controller: default
   - learner: none
+  - margin: none         # capturability margin of the off-line test: none | gp
   - push: single
   - parallel: local      # local (joblib processes) | dask (a dask.distributed cluster)
   - tracking: mlflow

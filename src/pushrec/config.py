@@ -497,6 +497,7 @@ class Config:
     robot: RobotConfig = MISSING
     controller: ControllerConfig = MISSING
     learner: Any = MISSING
+    margin: Any = MISSING  # capturability margin (conf/margin/): none | gp
     push: Any = MISSING  # PushConfig or a protocol (each YAML names its schema)
     experiment: ExperimentConfig = MISSING
     parallel: Any = MISSING  # ParallelConfig or DaskParallelConfig (each YAML names its schema)

@@ -462,3 +462,47 @@ def capture_bound_figure(
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     return _save(fig, path, bbox_inches="tight")
+
+
+def margin_calibration_figure(
+    sets: dict[str, tuple[dict[str, list[float]] | None, float, int]],
+    *,
+    p: np.ndarray,
+    stopped: np.ndarray,
+    title: str,
+    path: Path,
+) -> Path:
+    """Reliability diagram of the capturability margin, and its probabilities by outcome.
+
+    Args:
+        sets: name → (calibration curve ``{"predicted", "observed"}`` or None, AUC, n).
+        p: (P,) predicted P(one step stops) per test push (NaN: no decision state).
+        stopped: (P,) whether one step stopped the push.
+        title: figure title.
+        path: PNG to write.
+    """
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.2))
+    ax.plot([0, 1], [0, 1], ":", color="0.5", lw=1, label="perfectly calibrated")
+    for (name, (curve, auc, n)), style in zip(sets.items(), ("o-", "s--"), strict=False):
+        if curve is None:
+            continue
+        label = f"{name} (n = {n}, AUC {auc:.3f})"
+        ax.plot(curve["predicted"], curve["observed"], style, ms=5, label=label)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("predicted P(one step stops)")
+    ax.set_ylabel("observed fraction stopped in one step")
+    ax.set_title("calibration (bins of predicted probability)", fontsize=9)
+    ax.legend(fontsize=8, loc="upper left")
+    ok = np.isfinite(p)
+    y = np.asarray(stopped, dtype=bool)
+    edges = np.linspace(0, 1, 21)
+    bx.hist(p[ok & y], bins=edges, alpha=0.7, color="tab:green", label="stopped in one step")
+    bx.hist(p[ok & ~y], bins=edges, alpha=0.7, color="tab:red", label="not stopped in one step")
+    bx.set_xlabel("predicted P(one step stops)")
+    bx.set_ylabel("test pushes")
+    bx.set_title("predicted probability by outcome", fontsize=9)
+    bx.legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path, dpi=110)

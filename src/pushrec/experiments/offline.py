@@ -12,7 +12,10 @@
    grid's ranges (``test_random.*``), so that results cannot be tuned to the grid's points.
 5. Each set is also reported per direction sector and force band (:mod:`pushrec.sectors`,
    ``test.sector.*``, ``test.band.*``) and printed as a table at the end of the run.
-6. ``trial.max_steps=N`` (N > 1): the test trials may take up to N capture steps; the
+6. ``margin=gp``: a capturability margin (:mod:`pushrec.learners.margin`) fitted on the
+   training sweep predicts per test push whether one step stops it (``test.margin.*``,
+   ``margin_p`` in ``test.csv``, ``fig_margin_calibration.png``).
+7. ``trial.max_steps=N`` (N > 1): the test trials may take up to N capture steps; the
    training sweep and the oracle stay one-step (what is learned is the one-step capture point),
    and the summary counts the pushes stopped within 1, …, N steps (``test.*.stopped_within.k``).
 """
@@ -30,6 +33,7 @@ from pushrec import evaluation as ev
 from pushrec import plots, push_strength
 from pushrec import sectors as sec
 from pushrec.config import OfflineProtocolConfig, to_schema
+from pushrec.learners import margin as margin_mod
 from pushrec.learners.base import (
     NoOffset,
     OfflineLearner,
@@ -145,6 +149,9 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         if to_fit is not None:
             to_fit.fit(tr["samples"])
         save_learner(learner, out_dir)
+        margin = margin_mod.build(cfg.margin)
+        if margin is not None:
+            margin.fit(*margin_mod.training_set(tr["per_push"], tr["offsets"], learner))
         tcfg = test_config(cfg)
         sets = ["test", "test_random"] if proto.test.random.enabled else ["test"]
         tests = {name: _test_set(tcfg, proto, name, learner, store) for name in sets}
@@ -160,6 +167,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                 summary.update(oracle_summary(name, ts["oracle"], ts["learned"]))
             summary.update(_sector_report(name, ts, sectors, bands))
             summary.update(_steps_summary(name, ts, int(tcfg.trial.max_steps)))
+            if margin is not None:
+                summary.update(_margin_report(name, ts, margin, tr, out_dir))
         for name, ts in tests.items():
             _write_test_table(
                 out_dir / f"{name}.csv", ts, sectors, total_mass=float(cfg.robot.total_mass)
@@ -298,6 +307,44 @@ def _set_summary(prefix: str, lipm_sweep: Sweep, learned_sweep: Sweep) -> dict[s
     return out
 
 
+def _margin_report(
+    prefix: str,
+    ts: dict[str, Any],
+    margin: margin_mod.CapturabilityMargin,
+    tr: dict[str, Any],
+    out_dir: Path,
+) -> dict[str, Any]:
+    """The margin on one test set: P(one step stops) per push, AUC, Brier, calibration.
+
+    Scored against the learned trials (stopped after one step), on all pushes and on those
+    that are not training pushes (``heldout``); the figure shows both.
+    """
+    learned = ts["learned"]
+    p = margin.probability([r.decision for r in learned])
+    ts["margin_p"] = p
+    y = margin_mod.one_step_stops(learned)
+    train_keys = {_key(q) for q in tr["pushes"]}
+    held = np.array([_key(q) not in train_keys for q in ts["pushes"]], dtype=bool)
+    bins = margin.calibration_bins
+    sets = {
+        "all": margin_mod.scores(y, p, bins),
+        "heldout": margin_mod.scores(y[held], p[held], bins),
+    }
+    out: dict[str, Any] = {f"{prefix}.margin.name": margin.name}
+    for which, sc in sets.items():
+        key = f"{prefix}.margin" if which == "all" else f"{prefix}.margin.heldout"
+        for k in ("n", "positives", "auc", "brier"):
+            out[f"{key}.{k}"] = sc[k]
+    plots.margin_calibration_figure(
+        {k: (v.get("calibration"), v["auc"], v["n"]) for k, v in sets.items()},
+        p=p,
+        stopped=y,
+        title=f"capturability margin ({margin.name}) on {prefix}: P(one step stops) vs outcome",
+        path=out_dir / f"fig_margin_calibration{'' if prefix == 'test' else '_' + prefix}.png",
+    )
+    return out
+
+
 def _steps_summary(prefix: str, ts: dict[str, Any], max_steps: int) -> dict[str, Any]:
     """With ``max_steps`` > 1: per learner, the pushes stopped within k = 1..N steps."""
     if max_steps == 1:
@@ -394,6 +441,8 @@ def _write_test_table(
             **_row("lipm_", a),
             **_row("learned_", b),
         }
+        if ts.get("margin_p") is not None:
+            row["margin_p"] = float(ts["margin_p"][i])  # P(one step stops), the margin's
         if oracle is not None:
             row["oracle_stopped"] = bool(oracle.stopped[i])
             row["oracle_capture_points"] = int(oracle.capture_points[i])

@@ -1,0 +1,2 @@
+# No capturability margin (the default).
+name: none
