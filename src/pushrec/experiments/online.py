@@ -109,7 +109,19 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
         f"post {summary['post.success_rate']:.3f}; learning failures {summary['learning.falls']}"
         f"/{summary['learning.trials']}"
     )
+    if "max_steps" in summary:
+        print(
+            f"up to {summary['max_steps']} steps: no fall pre {summary['pre.no_fall_rate']:.3f}, "
+            f"learning {summary['learning.no_fall_rate']:.3f}, "
+            f"post {summary['post.no_fall_rate']:.3f}; steps per trial, post "
+            f"{summary['post.steps_mean']:.2f}"
+        )
     return summary
+
+
+def _no_fall_rate(results: list[TrialResult]) -> float:
+    """Fraction of trials that did not end in a fall (nor a numerical error)."""
+    return float(np.mean([r.outcome not in ("fell", "error") for r in results])) if results else 0.0
 
 
 def _rate(results: list[TrialResult]) -> float:
@@ -149,6 +161,13 @@ def _summary(
         "post.retried": post.retried,
         "wall_time_s": wall,
     }
+    if int(cfg.trial.max_steps) > 1:
+        # Up to N capture steps per trial: how often the robot did not fall, and how many
+        # steps it took on average.
+        out["max_steps"] = int(cfg.trial.max_steps)
+        for name, res in (("pre", pre.results), ("learning", learn), ("post", post.results)):
+            out[f"{name}.no_fall_rate"] = _no_fall_rate(res)
+            out[f"{name}.steps_mean"] = float(np.mean([r.steps for r in res])) if res else 0.0
     if isinstance(learner, RbfMemory):
         every = pre.results + learn + post.results
         idx = [learner.network(r.decision.com_distance) for r in every if r.decision is not None]
