@@ -49,6 +49,8 @@ step:                    # Desired Step Location Calculator
   predict: touchdown     # none | touchdown
   freeze: 0.1            # s before the planned touchdown, no more queries
   offset: null           # [dx, dy] m: a fixed offset instead of the learner
+  follow_up: learner     # trial.max_steps > 1, the steps after the first: learner (the same
+                         # offset source, mirrored for the left foot) | lipm (zero offset)
 
 cache:                   # the results store shared by all runs (finished trials are re-used)
   enabled: true

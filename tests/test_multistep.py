@@ -98,3 +98,54 @@ def test_the_offline_test_takes_up_to_n_steps_while_training_stays_one_step(
     table = pd.read_csv(Path(f"{tmp_path}/three") / "test.csv")
     assert table["lipm_steps"].between(0, 3).all()
     assert table["learned_steps"].between(0, 3).all()
+
+
+class _Recorder:
+    """A learner that answers a fixed offset and keeps what it was asked."""
+
+    def __init__(self) -> None:
+        self.seen: list = []
+
+    def offset(self, d: object) -> np.ndarray:
+        self.seen.append(d)
+        return np.array([0.02, 0.05])
+
+
+def test_a_follow_up_step_from_the_left_foot_asks_the_learner_about_its_mirror_image() -> None:
+    from pushrec.records import DecisionState
+    from pushrec.step_location import StepLocationCalculator
+
+    left = DecisionState(
+        time=1.0,
+        com=np.array([0.3, 0.45, 0.9]),
+        com_vel=np.array([0.2, 0.5, 0.0]),
+        support_pos=np.array([0.3, 0.4, 0.0]),
+        support_yaw=0.0,
+        cop=np.array([0.31, 0.43]),
+        time_to_touchdown=0.2,
+        lipm_point=np.array([0.36, 0.6]),
+        support_side="left",
+    )
+    learner = _Recorder()
+    calc = StepLocationCalculator(
+        learner=learner, fixed_offset=None, query="once", predict="none", freeze=0.1, gravity=9.81
+    )
+    q = calc(left)
+    seen = learner.seen[0]
+    # The learner sees the robot pushed to its right over a right support foot...
+    assert seen.support_side == "right"
+    np.testing.assert_allclose(seen.com[:2], [0.3, 0.35])
+    np.testing.assert_allclose(seen.com_vel[:2], [0.2, -0.5])
+    np.testing.assert_allclose(seen.lipm_point, [0.36, 0.2])
+    np.testing.assert_allclose(seen.cop, [0.31, 0.37])
+    # ...and its answer is mirrored back for the step from the left foot.
+    np.testing.assert_allclose(q.offset, [0.02, -0.05])
+    np.testing.assert_allclose(q.desired, [0.38, 0.55])
+    # A right-foot query is asked as it is.
+    right = calc(seen)
+    assert learner.seen[1] is seen
+    np.testing.assert_allclose(right.offset, [0.02, 0.05])
+    # The mirror is an involution for any heading.
+    d = DecisionState(**{**left.__dict__, "support_yaw": 0.4})
+    v = np.array([0.3, -0.1])
+    np.testing.assert_allclose(d.reflect(d.reflect(v)), v)

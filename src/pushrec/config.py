@@ -355,6 +355,7 @@ class StepConfig:
     predict: str = MISSING  # none | touchdown
     freeze: float = MISSING  # s before the planned touchdown
     offset: Optional[list[float]] = MISSING  # noqa: UP045 - OmegaConf needs Optional
+    follow_up: str = MISSING  # learner | lipm: the offset of the steps after the first
 
 
 @dataclass

@@ -10,7 +10,7 @@ Conventions: world frame x forward, y left, z up; SI units (m, s, N, J/kg).
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -88,6 +88,40 @@ class DecisionState:
     cop: np.ndarray  # (2,) support CoP the prediction assumes
     time_to_touchdown: float  # s, planned
     lipm_point: np.ndarray  # (2,) LIPM capture point (predicted to touchdown if configured)
+    support_side: str = "right"  # the support foot (a follow-up step of max_steps > 1: either)
+    step_index: int = 1  # which capture step of the trial this query places (1: the first)
+
+    def reflect(self, v: np.ndarray) -> np.ndarray:
+        """A horizontal vector (2,) mirrored across the support sole's heading axis."""
+        c, s = np.cos(2.0 * self.support_yaw), np.sin(2.0 * self.support_yaw)
+        x, y = float(v[0]), float(v[1])
+        return np.array([c * x + s * y, s * x - c * y])
+
+    def as_right_support(self) -> DecisionState:
+        """This state as it looks with the right foot as support (its mirror image if left).
+
+        Learners are fitted on right-foot decisions (every first step is the left foot's);
+        a follow-up step from the left foot asks them about the mirrored state and mirrors
+        the answer back (:meth:`reflect`). Mirrored across the vertical plane through the
+        support sole centre along its heading.
+        """
+        if self.support_side == "right":
+            return self
+        base = self.support_pos[:2]
+
+        def point(p: np.ndarray) -> np.ndarray:
+            return base + self.reflect(np.asarray(p[:2]) - base)
+
+        com, vel = self.com.copy(), self.com_vel.copy()
+        com[:2], vel[:2] = point(self.com), self.reflect(self.com_vel)
+        return replace(
+            self,
+            com=com,
+            com_vel=vel,
+            cop=point(self.cop),
+            lipm_point=point(self.lipm_point),
+            support_side="right",
+        )
 
     @property
     def com_velocity_angle(self) -> float:

@@ -5,6 +5,11 @@ every control tick of the swing until ``freeze`` seconds before the planned touc
 ``predict: touchdown`` the LIPM point is propagated to the planned touchdown time under the
 current support CoP (``ξ(t_td) = p + (ξ − p)·e^{ω (t_td − t)}``): a model prediction, not a look
 into the simulator's future.
+
+Offsets (fixed or learned) are those of a step from the right foot, the support of every
+first step; a follow-up step from the left foot (``trial.max_steps`` > 1) queries the mirror
+image of its decision state and mirrors the offset back
+(:meth:`~pushrec.records.DecisionState.as_right_support`).
 """
 
 from __future__ import annotations
@@ -28,10 +33,13 @@ class StepLocationCalculator:
         predict: ``none`` (instantaneous capture point) or ``touchdown`` (propagated).
         freeze: s before the planned touchdown after which the answer no longer changes.
         gravity: m/s².
+        follow_up: the offset of the steps after the first (``trial.max_steps`` > 1):
+            ``learner`` (the same source as the first step's) or ``lipm`` (zero).
     """
 
     QUERY_MODES = ("once", "continuous")
     PREDICT_MODES = ("none", "touchdown")
+    FOLLOW_UP_MODES = ("learner", "lipm")
 
     def __init__(
         self,
@@ -42,11 +50,17 @@ class StepLocationCalculator:
         predict: str,
         freeze: float,
         gravity: float,
+        follow_up: str = "learner",
     ) -> None:
         if query not in self.QUERY_MODES:
             raise ConfigError(f"step.query={query!r}; expected one of {self.QUERY_MODES}")
         if predict not in self.PREDICT_MODES:
             raise ConfigError(f"step.predict={predict!r}; expected one of {self.PREDICT_MODES}")
+        if follow_up not in self.FOLLOW_UP_MODES:
+            raise ConfigError(
+                f"step.follow_up={follow_up!r}; expected one of {self.FOLLOW_UP_MODES}"
+            )
+        self.follow_up = follow_up
         if learner is None and fixed_offset is None:
             raise ValueError("give a learner or a fixed offset")
         self.learner = learner
@@ -63,7 +77,13 @@ class StepLocationCalculator:
         return self.query_mode == "continuous" and time_to_touchdown > self.freeze
 
     def decision_state(
-        self, state: RobotState, *, support: str, cop: np.ndarray, time_to_touchdown: float
+        self,
+        state: RobotState,
+        *,
+        support: str,
+        cop: np.ndarray,
+        time_to_touchdown: float,
+        step_index: int = 1,
     ) -> DecisionState:
         """The state a query sees, with its LIPM capture point."""
         foot = state.feet[support]
@@ -82,13 +102,22 @@ class StepLocationCalculator:
             cop=np.asarray(cop, dtype=float).copy(),
             time_to_touchdown=time_to_touchdown,
             lipm_point=xi,
+            support_side=support,
+            step_index=step_index,
         )
 
     def __call__(self, decision: DecisionState) -> StepQuery:
         """The desired step location for a decision state."""
-        if self.fixed_offset is not None:
+        # Offsets are those of a step from the right foot (every first step is); a follow-up
+        # step from the left foot asks about its mirror image and mirrors the answer back.
+        seen = decision.as_right_support()
+        if decision.step_index > 1 and self.follow_up == "lipm":
+            off = np.zeros(2)
+        elif self.fixed_offset is not None:
             off = self.fixed_offset.copy()
         else:
             assert self.learner is not None
-            off = np.asarray(self.learner.offset(decision), dtype=float)
+            off = np.asarray(self.learner.offset(seen), dtype=float)
+        if seen is not decision:
+            off = decision.reflect(off)
         return StepQuery(decision=decision, offset=off, desired=decision.lipm_point + off)

@@ -82,6 +82,7 @@ class Simulation:
             predict=st.predict,
             freeze=st.freeze,
             gravity=self.ctrl.gravity,
+            follow_up=st.follow_up,
         )
         hold = np.array([0.0, 0.0, self.trial_cfg.lift_height]) + self._hold_xy
         return CaptureStep(

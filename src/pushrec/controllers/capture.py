@@ -38,8 +38,9 @@ class CaptureStep:
         support: side of the support foot at the start.
         hold: (3,) where the free sole is held before the decision event, world, m.
         max_steps: capture steps the robot may take (1: the paper's one-step trial). A
-            follow-up stepping controller is built with ``yaw`` (the stance's heading) and
-            ``decide_at_once=True``; a stopping controller needs ``needs_step(state)``.
+            follow-up stepping controller is built with ``yaw`` (the stance's heading),
+            ``decide_at_once=True`` and ``step_index``; a stopping controller needs
+            ``needs_step(state)``.
     """
 
     def __init__(
@@ -108,6 +109,7 @@ class CaptureStep:
                 hold=state.feet[self.stopping.trailing].pos.copy(),
                 yaw=self.stopping.yaw,
                 decide_at_once=True,
+                step_index=self.steps + 1,
             )
             self.stopping = None
         if self.stopping is None:

@@ -41,6 +41,7 @@ class SteppingControlSystem:
         yaw: heading the torso and feet keep, rad.
         decide_at_once: the decision event is the first tick (a follow-up step, taken because
             the stopping stance before it could not stop the robot), not the trigger speed.
+        step_index: which capture step of the trial this controller takes (1: the first).
     """
 
     def __init__(
@@ -53,6 +54,7 @@ class SteppingControlSystem:
         hold: np.ndarray,
         yaw: float = 0.0,
         decide_at_once: bool = False,
+        step_index: int = 1,
     ) -> None:
         self.cfg = cfg
         self.kin = kin
@@ -72,6 +74,7 @@ class SteppingControlSystem:
         self._heading = yaw
         self._crossing_gains: BalanceConfig | None = None
         self._at_once = decide_at_once
+        self.step_index = step_index
         self._airborne = False  # the swing foot has been off the floor since the decision
 
     @property
@@ -127,7 +130,11 @@ class SteppingControlSystem:
             return
         self._beta = self._steering_gain(state, ttd)
         decision = self.calculator.decision_state(
-            state, support=self.support, cop=self._swing_cop(state, ttd), time_to_touchdown=ttd
+            state,
+            support=self.support,
+            cop=self._swing_cop(state, ttd),
+            time_to_touchdown=ttd,
+            step_index=self.step_index,
         )
         self.query = self.calculator(decision)
 
