@@ -39,6 +39,20 @@ def test_the_key_holds_the_versions_of_the_libraries_that_shape_a_trial(
         assert physics_fingerprint(cfg, other) != installed, name
 
 
+def test_what_only_follow_up_steps_read_keys_multi_step_trials_only(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    one = physics_fingerprint(compose_cfg())
+    for change in ("step.follow_up=lipm", "controller.stopping.next_step.margin=0.01"):
+        assert physics_fingerprint(compose_cfg(change)) == one, change
+        three = physics_fingerprint(compose_cfg("trial.max_steps=3"))
+        assert physics_fingerprint(compose_cfg("trial.max_steps=3", change)) != three, change
+    assert three != one
+    # Everything else a one-step trial reads stays in its key.
+    assert physics_fingerprint(compose_cfg("controller.stopping.cop_gain=2.5")) != one
+    assert physics_fingerprint(compose_cfg("step.freeze=0.05")) != one
+
+
 def test_error_outcomes_are_kept_but_never_served(tmp_path: Path) -> None:
     store = TrialStore(tmp_path / "trials.sqlite")
     store.put_many([("a", TrialResult(outcome="stopped")), ("b", TrialResult(outcome="error"))])

@@ -46,6 +46,9 @@ PHYSICS_SOURCES = (
     "backends",
     "controllers",
 )
+# Config keys (block, dotted key) that only follow-up steps read: left out of the key of a
+# one-step trial (trial.max_steps = 1).
+ONE_STEP_UNUSED = (("step", "follow_up"), ("controller", "stopping.next_step"))
 # The distributions whose code runs inside a trial (their versions are part of the key).
 TRIAL_LIBRARIES = ("mujoco", "pybullet", "numpy")
 BUSY_TIMEOUT_S = 60.0  # s a connection waits for another process's write lock
@@ -81,6 +84,17 @@ CODE_VERSION = _code_version()
 LIBRARY_VERSIONS = library_versions()
 
 
+def _without(block: Any, dotted: str) -> Any:
+    """A copy of a plain config block without the (dotted) key."""
+    out = json.loads(json.dumps(block))
+    node = out
+    *parents, last = dotted.split(".")
+    for p in parents:
+        node = node.get(p, {})
+    node.pop(last, None)
+    return out
+
+
 def physics_fingerprint(cfg: DictConfig, libraries: dict[str, str] | None = None) -> str:
     """Hash of the physics-shaping config blocks, the code version and the library versions.
 
@@ -88,7 +102,12 @@ def physics_fingerprint(cfg: DictConfig, libraries: dict[str, str] | None = None
         cfg: the composed config.
         libraries: distribution → version; None for those installed (:data:`LIBRARY_VERSIONS`).
     """
-    blocks = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in PHYSICS_KEYS}
+    blocks: dict[str, Any] = {k: OmegaConf.to_container(cfg[k], resolve=True) for k in PHYSICS_KEYS}
+    if int(blocks["trial"].get("max_steps", 1)) == 1:
+        # What only a follow-up step reads (trial.max_steps > 1) does not shape a one-step
+        # trial: a one-step trial is the same trial whatever these say.
+        for block, key in ONE_STEP_UNUSED:
+            blocks[block] = _without(blocks[block], key)
     libs = LIBRARY_VERSIONS if libraries is None else libraries
     blob = json.dumps(
         {"cfg": blocks, "code": CODE_VERSION, "libraries": libs}, sort_keys=True, default=str

@@ -62,6 +62,13 @@ def push_line(push: dict[str, float]) -> str:
 
 
 def outcome_line(result: TrialResult) -> str:
-    """``stopped, stopping error 0.0123 J/kg`` (the error as n/a when there is none)."""
+    """``stopped, stopping error 0.0123 J/kg`` (the error as n/a when there is none).
+
+    A trial of more than one capture step says so: ``stopped after 2 steps, stopping error of
+    the first stance …``.
+    """
     err = result.stopping_error
-    return f"{result.outcome}, stopping error " + (f"{err:.4f} J/kg" if np.isfinite(err) else "n/a")
+    text = "n/a" if not np.isfinite(err) else f"{err:.4f} J/kg"
+    if result.steps > 1:
+        return f"{result.outcome} after {result.steps} steps, first stance's stopping error {text}"
+    return f"{result.outcome}, stopping error {text}"

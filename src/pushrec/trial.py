@@ -193,5 +193,6 @@ class Simulation:
             tau = control(s, be.dynamics())
             recorder.tick(s, control, tau)
             if observer is not None:
-                observer(s, control.query.desired if control.query else None)
+                q = control.current_query
+                observer(s, q.desired if q else None)
             be.step(tau, self.decimation)

@@ -89,6 +89,11 @@ class CaptureStep:
         return self.first.query
 
     @property
+    def current_query(self) -> StepQuery | None:
+        """The last answer for the step under way or last taken (a follow-up step's too)."""
+        return self.stepping.query
+
+    @property
     def decision_time(self) -> float | None:
         """Simulation time of the first decision event, s (None before it)."""
         return self.first.decision_time

@@ -70,14 +70,13 @@ def one_step_config(cfg: DictConfig) -> DictConfig:
     """The config with ``trial.max_steps=1``: the training sweep's and the oracle's.
 
     The off-line learner learns one-step capture points (the paper's), and the oracle counts
-    them, whatever step budget the test trials get. ``step.follow_up`` is set to its default
-    too: one-step trials never use it, so that the store serves them whatever it is.
+    them, whatever step budget the test trials get (the store keys one-step trials without
+    what only follow-up steps read, so the sweep is shared with one-step runs).
     """
-    if int(cfg.trial.max_steps) == 1 and cfg.step.follow_up == "learner":
+    if int(cfg.trial.max_steps) == 1:
         return cfg
     one = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     one.trial.max_steps = 1
-    one.step.follow_up = "learner"
     return one
 
 

@@ -72,6 +72,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             f"outcome={result.outcome} stopping_error="
             f"{'n/a' if err is None else f'{err:.4f} J/kg'} actual_step="
             f"{'n/a' if step is None else np.round(step, 3).tolist()}"
+            + (f" steps={result.steps}" if result.steps > 1 else "")
             + (f" ({result.message.splitlines()[0]})" if result.message else "")
         )
         return summary
