@@ -141,3 +141,56 @@ def summary_of_dir(d: Path) -> dict:
     import json
 
     return json.loads((d / "summary.json").read_text())
+
+
+def test_the_code_version_covers_every_module_a_trial_runs() -> None:
+    """The store key's code version hashes each module the trial loop imports, however
+    indirectly (the backends and controllers, built by name, are roots too), but the exempt."""
+    import ast
+
+    pkg = st.PACKAGE
+
+    def module_path(name: str) -> Path | None:
+        p = pkg.joinpath(*name.split(".")[1:])
+        for c in (p.with_suffix(".py"), p / "__init__.py"):
+            if c.exists():
+                return c
+        return None
+
+    def imports(path: Path) -> set[str]:
+        out = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (
+                isinstance(node, ast.ImportFrom)
+                and node.module
+                and node.module.startswith("pushrec")
+            ):
+                out |= {node.module, *(f"{node.module}.{a.name}" for a in node.names)}
+            elif isinstance(node, ast.Import):
+                out |= {a.name for a in node.names if a.name.startswith("pushrec")}
+        return out
+
+    roots = [
+        pkg / "trial.py",
+        *(pkg / "backends").glob("*.py"),
+        *(pkg / "controllers").glob("*.py"),
+    ]
+    seen: set[Path] = set()
+    todo = list(roots)
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        todo += [p for m in imports(path) if (p := module_path(m)) is not None]
+
+    def covered(path: Path, names: tuple[str, ...]) -> bool:
+        rel = path.relative_to(pkg)
+        return any(rel.as_posix() == n or rel.parts[0] == n for n in names)
+
+    missing = sorted(
+        str(p.relative_to(pkg))
+        for p in seen
+        if not covered(p, st.PHYSICS_SOURCES) and not covered(p, st.PHYSICS_SOURCES_EXEMPT)
+    )
+    assert missing == [], f"add to store.PHYSICS_SOURCES: {missing}"

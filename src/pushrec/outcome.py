@@ -12,8 +12,9 @@ raises :class:`NumericalFailure`). The rules, in order:
    back on the floor after it lifted off (or ``trial.second_step.liftoff_timeout`` after
    touchdown) → ``stepped``; a Stopped State held for ``stopped.dwell`` → ``stopped``.
    With ``trial.max_steps`` > 1 only the last stance allowed can end as ``stepped``: before
-   it, the trailing foot coming down is the start of the next step (the control systems
-   step again); the measures (top of stance, stopping error) are those of the first stance;
+   it, the trailing foot coming down ends nothing (the stance lifts it again, or the control
+   systems step again when the stance cannot stop the robot); the measures (top of stance,
+   stopping error) are those of the first stance;
 4. the time limit ``trial.duration``: ``stopped`` if the robot never needed a step and is in
    a Stopped State, else ``timeout``.
 
