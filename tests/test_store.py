@@ -42,8 +42,15 @@ def test_the_key_holds_the_versions_of_the_libraries_that_shape_a_trial(
 def test_what_only_follow_up_steps_read_keys_multi_step_trials_only(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
-    one = physics_fingerprint(compose_cfg())
-    for change in ("step.follow_up=lipm", "controller.stopping.next_step.margin=0.01"):
+    default = compose_cfg()
+    one = physics_fingerprint(default)
+    other_follow_up = "learner" if default.step.follow_up == "lipm" else "lipm"
+    margin = float(default.controller.stopping.next_step.margin) + 0.01
+    changes = (
+        f"step.follow_up={other_follow_up}",
+        f"controller.stopping.next_step.margin={margin}",
+    )
+    for change in changes:
         assert physics_fingerprint(compose_cfg(change)) == one, change
         three = physics_fingerprint(compose_cfg("trial.max_steps=3"))
         assert physics_fingerprint(compose_cfg("trial.max_steps=3", change)) != three, change
