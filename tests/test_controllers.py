@@ -53,6 +53,7 @@ def _swing(target: tuple[float, float], crossing: bool = False) -> SwingTrajecto
         crossing_over_fraction=0.7,
         retarget_tolerance=0.002,
         max_step=0.65,
+        side=1.0,  # the left foot, beside the right support foot
         crossing=crossing,
     )
 

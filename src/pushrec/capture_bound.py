@@ -61,7 +61,7 @@ def step_reach(angles_deg: np.ndarray, ctrl: ControllerConfig, robot: RobotConfi
     cop_half = (half[0] - ctrl.balance.cop_margin, half[1] - ctrl.balance.cop_margin)
     probes = {
         c: SwingTrajectory.from_config(
-            sw, t0=0.0, start=start, target_xy=start[:2], keep_out=keep, crossing=c
+            sw, t0=0.0, start=start, target_xy=start[:2], keep_out=keep, side=1.0, crossing=c
         )
         for c in (False, True)
     }

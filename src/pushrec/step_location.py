@@ -108,16 +108,17 @@ class StepLocationCalculator:
 
     def __call__(self, decision: DecisionState) -> StepQuery:
         """The desired step location for a decision state."""
-        # Offsets are those of a step from the right foot (every first step is); a follow-up
-        # step from the left foot asks about its mirror image and mirrors the answer back.
-        seen = decision.as_right_support()
         if decision.step_index > 1 and self.follow_up == "lipm":
             off = np.zeros(2)
-        elif self.fixed_offset is not None:
-            off = self.fixed_offset.copy()
         else:
-            assert self.learner is not None
-            off = np.asarray(self.learner.offset(seen), dtype=float)
-        if seen is not decision:
-            off = decision.reflect(off)
+            # Offsets are those of a step from the right foot (every first step is); a
+            # follow-up step from the left foot asks about its mirror image and mirrors back.
+            seen = decision.as_right_support()
+            if self.fixed_offset is not None:
+                off = self.fixed_offset.copy()
+            else:
+                assert self.learner is not None
+                off = np.asarray(self.learner.offset(seen), dtype=float)
+            if seen is not decision:
+                off = decision.reflect(off)
         return StepQuery(decision=decision, offset=off, desired=decision.lipm_point + off)

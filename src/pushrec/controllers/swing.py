@@ -194,8 +194,8 @@ class SwingTrajectory:
         crossing_over_fraction: float,
         retarget_tolerance: float,
         max_step: float,
+        side: float,
         crossing: bool = False,
-        side: float | None = None,
     ) -> None:
         self.t0 = t0
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
@@ -205,11 +205,8 @@ class SwingTrajectory:
         self.tandem_x_fraction = tandem_x_fraction
         self.retarget_tolerance = retarget_tolerance
         self.max_step = max_step
-        # Which side of the support foot the swing foot belongs on: given (the left foot's is
-        # the left, +1, even when a follow-up step starts with the feet in line or crossed), or
-        # where it starts.
-        if side is None:
-            side = float(np.sign(start[1] - self.keep_centre[1])) or 1.0
+        # Which side of the support foot the swing foot belongs on: the left foot's is the
+        # left, +1, even when a follow-up step starts with the feet in line or crossed.
         self._side = side
         self.target_xy = np.full(2, np.nan)
         self.crossing = False
@@ -258,13 +255,13 @@ class SwingTrajectory:
         start: np.ndarray,
         target_xy: np.ndarray,
         keep_out: tuple[np.ndarray, np.ndarray],
+        side: float,
         crossing: bool = False,
-        side: float | None = None,
     ) -> SwingTrajectory:
         """A swing with the timing, heights and crossing rules of ``controller.swing``.
 
-        ``side``: +1 for a swing foot that belongs on the support foot's left, −1 on its right
-        (None: the side it starts on).
+        ``side``: +1 for a swing foot that belongs on the support foot's left (the left foot),
+        −1 on its right.
         """
         return cls(
             t0=t0,
@@ -284,8 +281,8 @@ class SwingTrajectory:
             crossing_over_fraction=sw.crossing_over_fraction,
             retarget_tolerance=sw.retarget_tolerance,
             max_step=sw.max_step,
-            crossing=crossing,
             side=side,
+            crossing=crossing,
         )
 
     def beyond(self, spot: np.ndarray) -> bool:

@@ -92,6 +92,12 @@ def _key(p: PushSpec) -> tuple[float, float]:
     return (round(p.force, 6), round(p.angle_deg % 360.0, 6))
 
 
+def _heldout(pushes: list[PushSpec], train_pushes: list[PushSpec]) -> np.ndarray:
+    """Per push, whether it is not a training push (same force and direction)."""
+    train_keys = {_key(p) for p in train_pushes}
+    return np.array([_key(p) not in train_keys for p in pushes], dtype=bool)
+
+
 def _sweep(
     cfg: DictConfig, specs: list[TrialSpec], store: TrialStore | None, desc: str, **kw: Any
 ) -> Sweep:
@@ -256,8 +262,7 @@ def _summary(
     learned_sweep: Sweep,
 ) -> dict[str, Any]:
     lipm, learned = lipm_sweep.results, learned_sweep.results
-    train_keys = {_key(p) for p in tr["pushes"]}
-    held = [i for i, p in enumerate(test_pushes) if _key(p) not in train_keys]
+    held = np.flatnonzero(_heldout(test_pushes, tr["pushes"])).tolist()
     return {
         "experiment": "offline",
         "learner": str(cfg.learner.name),
@@ -324,8 +329,7 @@ def _margin_report(
     p = margin.probability([r.decision for r in learned])
     ts["margin_p"] = p
     y = margin_mod.one_step_stops(learned)
-    train_keys = {_key(q) for q in tr["pushes"]}
-    held = np.array([_key(q) not in train_keys for q in ts["pushes"]], dtype=bool)
+    held = _heldout(ts["pushes"], tr["pushes"])
     bins = margin.calibration_bins
     sets = {
         "all": margin_mod.scores(y, p, bins),

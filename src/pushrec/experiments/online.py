@@ -121,7 +121,8 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
 
 def _no_fall_rate(results: list[TrialResult]) -> float:
     """Fraction of trials that did not end in a fall (nor a numerical error)."""
-    return float(np.mean([r.outcome not in ("fell", "error") for r in results])) if results else 0.0
+    ok = [r.outcome not in ("fell", "error") for r in results]
+    return float(np.mean(ok)) if results else float("nan")
 
 
 def _rate(results: list[TrialResult]) -> float:
@@ -167,7 +168,7 @@ def _summary(
         out["max_steps"] = int(cfg.trial.max_steps)
         for name, res in (("pre", pre.results), ("learning", learn), ("post", post.results)):
             out[f"{name}.no_fall_rate"] = _no_fall_rate(res)
-            out[f"{name}.steps_mean"] = float(np.mean([r.steps for r in res])) if res else 0.0
+            out[f"{name}.steps_mean"] = float(np.mean([r.steps for r in res])) if res else np.nan
     if isinstance(learner, RbfMemory):
         every = pre.results + learn + post.results
         idx = [learner.network(r.decision.com_distance) for r in every if r.decision is not None]
