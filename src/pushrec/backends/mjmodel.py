@@ -54,6 +54,32 @@ class ModelView:
         self._site = mujoco.mjtObj.mjOBJ_SITE
         self._sides = tuple(self.sole)
         self._soles = tuple(self.sole[side] for side in self._sides)
+        # What state() gathers, as views of the data's arrays (MjData never reallocates them);
+        # the soles' (angular, linear) velocities are computed into _vel first.
+        self._vel = np.empty(12)
+        d, b, (s0, s1) = data, self.torso, self._soles
+        self._gather = (
+            d.subtree_com[b],  # 0: com
+            d.subtree_linvel[b],  # 3: com_vel
+            d.subtree_angmom[b],  # 6: angmom
+            d.qpos[0:3],  # 9: base_pos
+            d.qvel[0:3],  # 12: base_lin_vel
+            d.qpos[self._q],  # 15: q (12)
+            d.qvel[self._qd],  # 27: qd (12)
+            d.xmat[b],  # 39: base_rot (9)
+            d.site_xpos[s0],  # 48: sole positions and rotations
+            d.site_xmat[s0],
+            d.site_xpos[s1],  # 60
+            d.site_xmat[s1],
+            self._vel,  # 72
+            d.qvel[3:6],  # 84: base angular velocity, torso frame
+        )
+        # The soles' Jacobian points (views of site_xpos) and their bodies, by side.
+        self._jac_points = tuple(
+            (s, d.site_xpos[self.sole[s]], self.foot_body[s]) for s in rb.SIDES
+        )
+        if any(a.base is None for a in self._gather if a is not self._vel):
+            raise RuntimeError("joint addresses are not contiguous: state() needs views")
         self.reset_rates()
 
     def reset_rates(self) -> None:
@@ -65,29 +91,11 @@ class ModelView:
         """The robot's state at time ``t`` (rates by finite difference over the last sample)."""
         m, d = self.model, self.data
         mujoco.mj_subtreeVel(m, d)
-        b, (s0, s1) = self.torso, self._soles
-        vel = np.empty(12)  # the soles' (angular, linear) velocities
+        vel, (s0, s1) = self._vel, self._soles
         mujoco.mj_objectVelocity(m, d, self._site, s0, vel[0:6], 0)
         mujoco.mj_objectVelocity(m, d, self._site, s1, vel[6:12], 0)
-        qpos, qvel, xpos, xmat = d.qpos, d.qvel, d.site_xpos, d.site_xmat
         # One gather into a fresh buffer; the state's arrays are views of it.
-        buf = np.concatenate(
-            (
-                d.subtree_com[b],  # 0: com
-                d.subtree_linvel[b],  # 3: com_vel
-                d.subtree_angmom[b],  # 6: angmom
-                qpos[0:3],  # 9: base_pos
-                qvel[0:3],  # 12: base_lin_vel
-                qpos[self._q],  # 15: q (12)
-                qvel[self._qd],  # 27: qd (12)
-                d.xmat[b],  # 39: base_rot (9)
-                xpos[s0],  # 48: sole positions and rotations
-                xmat[s0],
-                xpos[s1],  # 60
-                xmat[s1],
-                vel,  # 72
-            )
-        )
+        buf = np.concatenate(self._gather)
         com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         prev = self._prev
         if prev is not None and t > prev[0]:
@@ -118,7 +126,7 @@ class ModelView:
             base_pos=buf[9:12],
             base_rot=base_rot,
             base_lin_vel=buf[12:15],
-            base_ang_vel=base_rot @ qvel[3:6],
+            base_ang_vel=base_rot @ buf[84:87],
             q=buf[15:27],
             qd=buf[27:39],
             feet=feet,
@@ -129,16 +137,14 @@ class ModelView:
         """Mass matrix, bias forces (minus passive forces) and sole Jacobians."""
         m, d = self.model, self.data
         nv = m.nv
-        mass = np.zeros((nv, nv))
+        mass = np.empty((nv, nv))  # mj_fullM, mj_jac and mj_jacDot write every entry
         mujoco.mj_fullM(m, d, mass)
         jac: dict[str, np.ndarray] = {}
         jdv: dict[str, np.ndarray] = {}
-        for s in rb.SIDES:
-            point = d.site_xpos[self.sole[s]]
-            body = self.foot_body[s]
-            j = np.zeros((6, nv))
+        jd = np.empty((6, nv))
+        for s, point, body in self._jac_points:
+            j = np.empty((6, nv))
             mujoco.mj_jac(m, d, j[0:3], j[3:6], point, body)
-            jd = np.zeros((6, nv))
             mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, body)
             jac[s], jdv[s] = j, jd @ d.qvel
         return Dynamics(

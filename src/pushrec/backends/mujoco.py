@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
@@ -20,6 +21,39 @@ from pushrec.backends.mjmodel import ModelView
 from pushrec.mjcf import compile_model
 
 _WARNING_NAMES = [n for n in mujoco.mjtWarning.__members__ if n != "mjNWARNING"]
+
+
+@njit(cache=True)
+def _foot_sums(
+    geom: np.ndarray,
+    pos: np.ndarray,
+    fn: np.ndarray,
+    floor: int,
+    lut: np.ndarray,
+    sums: np.ndarray,
+) -> bool:
+    """Each foot's floor normal force and its moment, summed in contact order.
+
+    Writes ``sums[k] = (Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z)`` for foot ``k`` of ``lut`` (geom id →
+    foot index, −1 for other geoms) over the floor contacts (``geom`` pairs, ``pos``, normal
+    forces ``fn``); returns whether a geom other than a foot's touches the floor.
+    """
+    sums[:] = 0.0
+    other = False
+    for i in range(geom.shape[0]):
+        g1, g2 = geom[i, 0], geom[i, 1]
+        if g1 != floor and g2 != floor:
+            continue
+        k = lut[g2 if g1 == floor else g1]
+        if k < 0:
+            other = True
+            continue
+        f = fn[i]
+        sums[k, 0] += f
+        sums[k, 1] += f * pos[i, 0]
+        sums[k, 2] += f * pos[i, 1]
+        sums[k, 3] += f * pos[i, 2]
+    return other
 
 
 class MujocoBackend(SimulatorClock):
@@ -71,12 +105,17 @@ class MujocoBackend(SimulatorClock):
             s: {g for g in range(m.ngeom) if m.geom_bodyid[g] == self.view.foot_body[s]}
             for s in rb.SIDES
         }
-        self._geom_side = {g: s for s in rb.SIDES for g in self._foot_geoms[s]}
+        # geom id → index of its foot in rb.SIDES, or −1 for a geom that is not a foot's
+        self._geom_lut = np.full(m.ngeom, -1, dtype=np.int64)
+        for k, s in enumerate(rb.SIDES):
+            self._geom_lut[sorted(self._foot_geoms[s])] = k
+        self._sums = np.zeros((len(rb.SIDES), 4))
         self._bad = [
             int(getattr(mujoco.mjtWarning, n))
             for n in ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL")
         ]
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._warning_counts = self.data.warning.number  # a view: MuJoCo's live counters
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
         self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
         self._other_contact = False
@@ -181,39 +220,20 @@ class MujocoBackend(SimulatorClock):
     def _read_contacts(self) -> None:
         """Per-foot normal force and CoP from the constraint forces of the last step."""
         m, d = self.model, self.data
-        n = d.ncon
         con = d.contact
-        geoms = con.geom.tolist()
-        pos = con.pos
         if self._elliptic:
             # With elliptic cones the first row of a contact's block is its normal force.
-            fns = d.efc_force[con.efc_address].tolist()
+            fns = d.efc_force[con.efc_address]
         else:
             f6 = np.zeros(6)
-            fns = []
-            for i in range(n):
+            fns = np.empty(d.ncon)
+            for i in range(d.ncon):
                 mujoco.mj_contactForce(m, d, i, f6)
-                fns.append(float(f6[0]))
-        floor, owner = self._floor, self._geom_side
-        # Sums in plain floats, in contact order (the same numbers as NumPy, faster).
-        sums = {s: [0.0, 0.0, 0.0, 0.0] for s in rb.SIDES}  # normal force, then its moment
-        other = False
-        xyz = pos.tolist()
-        for i in range(n):
-            g1, g2 = geoms[i]
-            if g1 != floor and g2 != floor:
-                continue
-            side = owner.get(g2 if g1 == floor else g1)
-            if side is None:
-                other = True
-                continue
-            fn, p, acc = fns[i], xyz[i], sums[side]
-            acc[0] += fn
-            acc[1] += fn * p[0]
-            acc[2] += fn * p[1]
-            acc[3] += fn * p[2]
-        for s in rb.SIDES:
-            fn, mx, my, mz = sums[s]
+                fns[i] = f6[0]
+        sums = self._sums
+        other = _foot_sums(con.geom, con.pos, fns, self._floor, self._geom_lut, sums)
+        for k, s in enumerate(rb.SIDES):
+            fn, mx, my, mz = sums[k].tolist()
             cop = np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3)
             self._contact[s] = (fn, cop)
         self._other_contact = other
@@ -236,7 +256,7 @@ class MujocoBackend(SimulatorClock):
 
     def unstable(self) -> bool:
         """Whether the simulator flagged a numerical instability (bad qacc, qpos or qvel)."""
-        n = self.data.warning.number
+        n = self._warning_counts
         return bool(n[self._bad[0]] or n[self._bad[1]] or n[self._bad[2]])
 
     # --- pictures ---------------------------------------------------------------------------

@@ -15,10 +15,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from pushrec.backends.base import RobotState
 from pushrec.config import BalanceConfig
-from pushrec.controllers.kinematics import clamp_to_foot, heading_error
+from pushrec.controllers.kinematics import _clamp_to_foot, _heading_error, hypot
 
 
 def dcm_cop(
@@ -37,15 +38,42 @@ def dcm_cop(
         (cop_xy, capture_point_xy), world frame, m.
     """
     foot = state.feet[support]
-    cx, cy, cz = state.com.tolist()
-    vx, vy, _ = state.com_vel.tolist()
-    height = max(cz - float(foot.pos[2]), 0.1)
+    px, py, xi_x, xi_y = _dcm_cop(
+        state.com,
+        state.com_vel,
+        foot.pos,
+        foot.rot,
+        float(target_xy[0]),
+        float(target_xy[1]),
+        float(gain),
+        float(foot_half[0]) - margin,
+        float(foot_half[1]) - margin,
+        float(gravity),
+    )
+    return np.array([px, py]), np.array([xi_x, xi_y])
+
+
+@njit(cache=True)
+def _dcm_cop(
+    com: np.ndarray,
+    vel: np.ndarray,
+    foot_pos: np.ndarray,
+    foot_rot: np.ndarray,
+    tx: float,
+    ty: float,
+    gain: float,
+    hx: float,
+    hy: float,
+    gravity: float,
+) -> tuple[float, float, float, float]:
+    """:func:`dcm_cop`, compiled: (cop x, cop y, ξ x, ξ y)."""
+    height = max(com[2] - foot_pos[2], 0.1)
     k = math.sqrt(height / gravity)
-    xi_x, xi_y = cx + vx * k, cy + vy * k  # the LIPM capture point
-    tx, ty = float(target_xy[0]), float(target_xy[1])
-    cop = np.array([tx + gain * (xi_x - tx), ty + gain * (xi_y - ty)])
-    half = (float(foot_half[0]) - margin, float(foot_half[1]) - margin)
-    return clamp_to_foot(cop, foot.pos, foot.rot, half), np.array([xi_x, xi_y])
+    xi_x, xi_y = com[0] + vel[0] * k, com[1] + vel[1] * k  # the LIPM capture point
+    px, py = _clamp_to_foot(
+        tx + gain * (xi_x - tx), ty + gain * (xi_y - ty), foot_pos, foot_rot, hx, hy
+    )
+    return px, py, xi_x, xi_y
 
 
 def ground_wrench(
@@ -71,32 +99,82 @@ def ground_wrench(
         mass: total mass, kg.
         gravity: m/s².
     """
-    foot = state.feet[support]
-    weight = mass * gravity
-    com, vel, w = state.com.tolist(), state.com_vel.tolist(), state.base_ang_vel.tolist()
-    fpx, fpy, fpz = foot.pos.tolist()
-    cx, cy = float(cop_xy[0]), float(cop_xy[1])
-    h = com[2] - fpz
-    zdd = gains.height_kp * (com_height - h) - gains.height_kd * vel[2]
-    fz = min(
-        max(mass * (gravity + zdd), gains.min_normal_force * weight),
-        gains.max_normal_force * weight,
+    out = np.empty(6)
+    _ground_wrench(
+        state.com,
+        state.com_vel,
+        state.base_ang_vel,
+        state.base_rot,
+        state.feet[support].pos,
+        float(cop_xy[0]),
+        float(cop_xy[1]),
+        float(com_height),
+        float(yaw),
+        gain_vector(gains),
+        float(mass),
+        float(gravity),
+        out,
     )
+    return out
+
+
+def gain_vector(gains: BalanceConfig) -> np.ndarray:
+    """The gains :func:`_ground_wrench` reads, in its order."""
+    return np.array(
+        [
+            gains.height_kp,
+            gains.height_kd,
+            gains.min_normal_force,
+            gains.max_normal_force,
+            gains.orient_kp,
+            gains.orient_kd,
+            gains.friction,
+            gains.yaw_kp,
+            gains.yaw_kd,
+            gains.yaw_friction_radius,
+        ],
+        dtype=float,
+    )
+
+
+@njit(cache=True)
+def _ground_wrench(
+    com: np.ndarray,
+    vel: np.ndarray,
+    w: np.ndarray,
+    base_rot: np.ndarray,
+    foot_pos: np.ndarray,
+    cx: float,
+    cy: float,
+    com_height: float,
+    yaw: float,
+    g: np.ndarray,
+    mass: float,
+    gravity: float,
+    out: np.ndarray,
+) -> None:
+    """:func:`ground_wrench`, compiled, into ``out``; ``g`` is :func:`gain_vector`'s."""
+    weight = mass * gravity
+    fpx, fpy, fpz = foot_pos[0], foot_pos[1], foot_pos[2]
+    h = com[2] - fpz
+    zdd = g[0] * (com_height - h) - g[1] * vel[2]
+    fz = min(max(mass * (gravity + zdd), g[2] * weight), g[3] * weight)
     # Orientation PD as a desired rate of angular momentum about the CoM.
-    err = heading_error(yaw, state.base_rot)
-    ldx = gains.orient_kp * err[0] - gains.orient_kd * w[0]
-    ldy = gains.orient_kp * err[1] - gains.orient_kd * w[1]
+    ex, ey, ez = _heading_error(yaw, base_rot)
+    ldx = g[4] * ex - g[5] * w[0]
+    ldy = g[4] * ey - g[5] * w[1]
     dx, dy = cx - com[0], cy - com[1]
     hc = max(h, 0.1)
     fx = -(ldy + dx * fz) / hc
     fy = (ldx - dy * fz) / hc
-    cap = gains.friction * fz
-    norm = math.hypot(fx, fy)
+    cap = g[6] * fz
+    norm = hypot(fx, fy)
     if norm > cap:
         fx, fy = fx * cap / norm, fy * cap / norm
-    mz = gains.yaw_kp * err[2] - gains.yaw_kd * w[2]
-    mz_cap = gains.friction * fz * gains.yaw_friction_radius
+    mz = g[7] * ez - g[8] * w[2]
+    mz_cap = g[6] * fz * g[9]
     mz = min(max(mz, -mz_cap), mz_cap)
     ax, ay = cx - fpx, cy - fpy
     # force, then moment about the sole centre: (ax, ay, 0) × f + (0, 0, m_z)
-    return np.array([fx, fy, fz, ay * fz, -ax * fz, ax * fy - ay * fx + mz])
+    out[0], out[1], out[2] = fx, fy, fz
+    out[3], out[4], out[5] = ay * fz, -ax * fz, ax * fy - ay * fx + mz

@@ -36,30 +36,86 @@ def rot_z(angle: float) -> np.ndarray:
 
 def rotvec(rot: np.ndarray) -> np.ndarray:
     """Rotation vector (axis × angle, rad) of a rotation matrix."""
-    return np.array(_rotvec(rot.tolist()))  # plain floats: this runs every control tick
+    return np.array(_rotvec(np.ascontiguousarray(rot, dtype=float)))
 
 
-def heading_error(yaw: float, rot: np.ndarray) -> list[float]:
+def heading_error(yaw: float, rot: np.ndarray) -> tuple[float, float, float]:
     """Rotation vector of ``rot_z(yaw) · rotᵀ``: the turn from a frame to level heading ``yaw``.
 
-    Plain floats (a list of 3), for the orientation PDs that run every control tick.
+    Plain floats, for the orientation PDs that run every control tick.
     """
+    return _heading_error(float(yaw), rot)
+
+
+@njit(cache=True)
+def _rotvec(r: np.ndarray) -> tuple[float, float, float]:
+    """Rotation vector of a (3, 3) rotation matrix, compiled (the angle from its trace)."""
+    cos = min(1.0, max(-1.0, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0))
+    angle = math.acos(cos)
+    k = 0.5 if angle < 1e-6 else angle / (2.0 * math.sin(angle))
+    return k * (r[2, 1] - r[1, 2]), k * (r[0, 2] - r[2, 0]), k * (r[1, 0] - r[0, 1])
+
+
+@njit(cache=True)
+def _heading_error(yaw: float, r: np.ndarray) -> tuple[float, float, float]:
+    """:func:`heading_error`, compiled: ``rot_z(yaw) · rᵀ`` formed entry by entry."""
     c, s = math.cos(yaw), math.sin(yaw)
-    r = rot.tolist()
-    prod = [
-        [c * r[j][0] - s * r[j][1] for j in range(3)],
-        [s * r[j][0] + c * r[j][1] for j in range(3)],
-        [r[j][2] for j in range(3)],
-    ]
+    prod = np.empty((3, 3))
+    for j in range(3):
+        prod[0, j] = c * r[j, 0] - s * r[j, 1]
+        prod[1, j] = s * r[j, 0] + c * r[j, 1]
+        prod[2, j] = r[j, 2]
     return _rotvec(prod)
 
 
-def _rotvec(r: list[list[float]]) -> list[float]:
-    cos = min(1.0, max(-1.0, (r[0][0] + r[1][1] + r[2][2] - 1.0) / 2.0))
-    angle = math.acos(cos)
-    w = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]]
-    k = 0.5 if angle < 1e-6 else angle / (2.0 * math.sin(angle))
-    return [k * w[0], k * w[1], k * w[2]]
+@njit(cache=True)
+def _two_product(x: float, y: float) -> tuple[float, float]:
+    """``x·y`` and its rounding error, exactly (Dekker's product with Veltkamp's split)."""
+    z = x * y
+    c = 134217729.0 * x
+    xh = c - (c - x)
+    xl = x - xh
+    c = 134217729.0 * y
+    yh = c - (c - y)
+    yl = y - yh
+    return z, ((xh * yh - z) + xh * yl + xl * yh) + xl * yl
+
+
+@njit(cache=True)
+def hypot(a: float, b: float) -> float:
+    """``math.hypot(a, b)`` to the last bit, compiled (CPython's scaled, corrected norm).
+
+    Compiled code calling libm's ``hypot`` would round differently about once in 200 calls,
+    which would change results that the Python balance law produced before it was compiled.
+    """
+    x0, x1 = abs(a), abs(b)
+    if math.isinf(x0) or math.isinf(x1):
+        return math.inf
+    if math.isnan(x0) or math.isnan(x1):
+        return math.nan
+    big = max(x0, x1)
+    if big == 0.0:
+        return big
+    _, e = math.frexp(big)
+    if e < -1023:  # subnormal: bring into the normal range first
+        tiny = 2.2250738585072014e-308
+        return tiny * hypot(x0 / tiny, x1 / tiny)
+    scale = math.ldexp(1.0, -e)
+    csum, frac1, frac2 = 1.0, 0.0, 0.0
+    for x in (x0 * scale, x1 * scale):
+        hi, lo = _two_product(x, x)
+        total = csum + hi
+        frac2 += (csum - total) + hi
+        csum = total
+        frac1 += lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    hi, lo = _two_product(-h, h)
+    total = csum + hi
+    frac2 += (csum - total) + hi
+    csum = total
+    frac1 += lo
+    h += (csum - 1.0 + (frac1 + frac2)) / (2.0 * h)
+    return h / scale
 
 
 def yaw_of(rot: np.ndarray) -> float:
@@ -210,11 +266,27 @@ def clamp_to_foot(
     half: np.ndarray | tuple[float, float],
 ) -> np.ndarray:
     """Nearest point to ``point_xy`` inside a foot rectangle (half extents ``half``, m)."""
-    yaw = yaw_of(sole_rot)
+    return np.array(
+        _clamp_to_foot(
+            float(point_xy[0]),
+            float(point_xy[1]),
+            sole_pos,
+            sole_rot,
+            float(half[0]),
+            float(half[1]),
+        )
+    )
+
+
+@njit(cache=True)
+def _clamp_to_foot(
+    x: float, y: float, sole_pos: np.ndarray, sole_rot: np.ndarray, hx: float, hy: float
+) -> tuple[float, float]:
+    """:func:`clamp_to_foot`, compiled: the point in the sole's yaw frame, clamped, and back."""
+    yaw = math.atan2(sole_rot[1, 0], sole_rot[0, 0])
     c, s = math.cos(yaw), math.sin(yaw)
-    px, py = float(sole_pos[0]), float(sole_pos[1])
-    dx, dy = float(point_xy[0]) - px, float(point_xy[1]) - py
-    hx, hy = float(half[0]), float(half[1])
+    px, py = sole_pos[0], sole_pos[1]
+    dx, dy = x - px, y - py
     lx = min(hx, max(-hx, c * dx + s * dy))
     ly = min(hy, max(-hy, -s * dx + c * dy))
-    return np.array([px + c * lx - s * ly, py + s * lx + c * ly])
+    return px + c * lx - s * ly, py + s * lx + c * ly

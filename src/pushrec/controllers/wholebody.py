@@ -23,7 +23,7 @@ from numba import njit
 
 from pushrec.backends.base import N_BASE, Dynamics, RobotState
 from pushrec.config import BalanceConfig
-from pushrec.controllers.balance import ground_wrench
+from pushrec.controllers.balance import _ground_wrench, gain_vector
 from pushrec.controllers.kinematics import Kinematics
 
 # The first generalized-velocity column of each leg's six joints.
@@ -231,17 +231,42 @@ def reachable_com_height(
     height above the hip. ``lead`` (2,) is how far the hip will have moved horizontally by the
     time the foot gets there (e.g. the LIPM prediction of the CoM until touchdown).
     """
-    # The hip: the torso origin plus the rotated hip offset, in plain floats.
-    r = state.base_rot.tolist()
-    base = state.base_pos.tolist()
-    off = kin.hip_offset[side].tolist()
-    hip = [base[i] + (r[i][0] * off[0] + r[i][1] * off[1] + r[i][2] * off[2]) for i in range(3)]
-    hx, hy = (
-        (hip[0], hip[1]) if lead is None else (hip[0] + float(lead[0]), hip[1] + float(lead[1]))
+    return _reachable_com_height(
+        state.base_rot,
+        state.base_pos,
+        kin.hip_offset[side],
+        float(state.com[2]),
+        float(foot_xy[0]),
+        float(foot_xy[1]),
+        0.0 if lead is None else float(lead[0]),
+        0.0 if lead is None else float(lead[1]),
+        float(nominal),
+        float(reach * kin.leg_length),
     )
-    d2 = (float(foot_xy[0]) - hx) ** 2 + (float(foot_xy[1]) - hy) ** 2
-    hip_max = math.sqrt(max((reach * kin.leg_length) ** 2 - d2, 0.0))
-    return min(nominal, hip_max + (float(state.com[2]) - hip[2]))
+
+
+@njit(cache=True)
+def _reachable_com_height(
+    r: np.ndarray,
+    base: np.ndarray,
+    off: np.ndarray,
+    com_z: float,
+    fx: float,
+    fy: float,
+    lead_x: float,
+    lead_y: float,
+    nominal: float,
+    max_len: float,
+) -> float:
+    """:func:`reachable_com_height`, compiled."""
+    # The hip: the torso origin plus the rotated hip offset.
+    hip = np.empty(3)
+    for i in range(3):
+        hip[i] = base[i] + (r[i, 0] * off[0] + r[i, 1] * off[1] + r[i, 2] * off[2])
+    hx, hy = hip[0] + lead_x, hip[1] + lead_y
+    d2 = (fx - hx) ** 2 + (fy - hy) ** 2
+    hip_max = math.sqrt(max(max_len**2 - d2, 0.0))
+    return min(nominal, hip_max + (com_z - hip[2]))
 
 
 def single_support(
@@ -257,26 +282,91 @@ def single_support(
     gains: BalanceConfig,
     gravity: float,
 ) -> np.ndarray:
-    """Balance law + inverse dynamics: the joint torques of one control tick."""
-    wrench = ground_wrench(
-        state,
-        support=support,
-        cop_xy=cop_xy,
-        com_height=com_height,
-        yaw=yaw,
-        gains=gains,
-        mass=dyn.total_mass,
-        gravity=gravity,
-    )
+    """Balance law + inverse dynamics: the joint torques of one control tick.
+
+    One compiled call: the ground wrench of :func:`~pushrec.controllers.balance.ground_wrench`
+    and the solve of :func:`support_torques`.
+    """
+    joint_space = free_qdd is not None
+    if not joint_space:
+        assert free_acc is not None, "give free_acc or free_qdd"
+    free = "left" if support == "right" else "right"
     foot = state.feet[support]
-    return support_torques(
-        dyn,
-        support=support,
-        wrench=wrench,
-        support_vel=np.concatenate([foot.lin_vel, foot.ang_vel]),
-        free="left" if support == "right" else "right",
-        free_acc=free_acc,
-        free_qdd=free_qdd,
-        contact_damping=gains.contact_damping,
-        regularization=gains.regularization,
+    tau = np.empty(dyn.mass_matrix.shape[0] - N_BASE)
+    ok = _single_support(
+        state.com,
+        state.com_vel,
+        state.base_ang_vel,
+        state.base_rot,
+        foot.pos,
+        foot.lin_vel,
+        foot.ang_vel,
+        float(cop_xy[0]),
+        float(cop_xy[1]),
+        float(com_height),
+        float(yaw),
+        gain_vector(gains),
+        dyn.mass_matrix,
+        dyn.bias,
+        dyn.foot_jac[support],
+        dyn.foot_jacdot_v[support],
+        dyn.foot_jac[free],
+        dyn.foot_jacdot_v[free],
+        np.asarray(free_qdd if joint_space else free_acc, dtype=float),
+        _LEG0[support],
+        _LEG0[free],
+        joint_space,
+        float(gains.contact_damping),
+        float(gains.regularization) ** 2,
+        float(dyn.total_mass),
+        float(gravity),
+        tau,
     )
+    if not ok:
+        raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
+    return tau
+
+
+@njit(cache=True)
+def _single_support(
+    com: np.ndarray,
+    com_vel: np.ndarray,
+    base_ang_vel: np.ndarray,
+    base_rot: np.ndarray,
+    foot_pos: np.ndarray,
+    foot_lin_vel: np.ndarray,
+    foot_ang_vel: np.ndarray,
+    cop_x: float,
+    cop_y: float,
+    com_height: float,
+    yaw: float,
+    gains: np.ndarray,
+    m: np.ndarray,
+    bias: np.ndarray,
+    jc: np.ndarray,
+    jc_dv: np.ndarray,
+    jf: np.ndarray,
+    jf_dv: np.ndarray,
+    task: np.ndarray,
+    sup0: int,
+    fre0: int,
+    joint_space: bool,
+    damping: float,
+    reg2: float,
+    mass: float,
+    gravity: float,
+    tau: np.ndarray,
+) -> bool:
+    """:func:`single_support`, compiled: the ground wrench, then the whole-body solve."""
+    wrench = np.empty(6)
+    _ground_wrench(
+        com, com_vel, base_ang_vel, base_rot, foot_pos, cop_x, cop_y, com_height, yaw, gains,
+        mass, gravity, wrench,
+    )  # fmt: skip
+    support_vel = np.empty(6)
+    support_vel[0:3] = foot_lin_vel
+    support_vel[3:6] = foot_ang_vel
+    return _support_torques(
+        m, bias, jc, jc_dv, jf, jf_dv, wrench, support_vel, task, sup0, fre0, joint_space,
+        damping, reg2, 1.0 / mass, tau,
+    )  # fmt: skip
