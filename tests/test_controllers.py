@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from pushrec.backends.base import N_BASE, RobotState
-from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_axis, rotvec
+from pushrec.controllers.kinematics import (
+    Kinematics,
+    clamp_to_foot,
+    heading_error,
+    hypot,
+    rot_axis,
+    rot_z,
+    rotvec,
+)
 from pushrec.controllers.stopping import StoppingControlSystem
 from pushrec.controllers.swing import Quintic, SwingTrajectory
 from pushrec.controllers.wholebody import flight_torques
@@ -121,6 +130,30 @@ def test_clamp_to_foot() -> None:
 def test_rotvec_inverts_rot_axis() -> None:
     axis = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
     np.testing.assert_allclose(rotvec(rot_axis(axis, 0.7)), 0.7 * axis, atol=1e-12)
+
+
+def test_compiled_hypot_is_pythons_to_the_last_bit() -> None:
+    """The compiled balance law's norm must round as the Python it replaced (math.hypot)."""
+    rng = np.random.default_rng(0)
+    xs = np.concatenate([rng.normal(size=20_000) * s for s in (1e-300, 1e-3, 1.0, 1e3, 1e300)])
+    ys = xs[::-1] * rng.uniform(0.0, 2.0, xs.size)
+    special = [(0.0, 0.0), (-3.0, 4.0), (5e-324, 5e-324), (math.inf, math.nan), (1.0, math.nan)]
+    pairs = [*zip(xs.tolist(), ys.tolist(), strict=True), *special]
+    differ = [(x, y) for x, y in pairs if not _same(hypot(x, y), math.hypot(x, y))]
+    assert differ == []
+    # libm's hypot, which compiled code would otherwise call, does differ on this sample
+    assert any(np.hypot(x, y) != math.hypot(x, y) for x, y in pairs[20_000:60_000])
+
+
+def _same(a: float, b: float) -> bool:
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
+def test_heading_error_is_the_rotation_vector_to_the_heading() -> None:
+    rot = rot_axis((1.0, 0.0, 0.0), 0.2) @ rot_z(0.5)
+    expected = rotvec(rot_z(0.3) @ rot.T)
+    np.testing.assert_allclose(heading_error(0.3, rot), expected, atol=1e-15)
+    np.testing.assert_allclose(heading_error(0.5, rot_z(0.5)), np.zeros(3), atol=1e-15)
 
 
 def test_own_kinematics_match_the_simulator(sim: Simulation) -> None:
