@@ -24,21 +24,23 @@ _WARNING_NAMES = [n for n in mujoco.mjtWarning.__members__ if n != "mjNWARNING"]
 
 
 @njit(cache=True)
-def _foot_sums(
+def _foot_contacts(
     geom: np.ndarray,
     pos: np.ndarray,
-    fn: np.ndarray,
+    addr: np.ndarray,
+    force: np.ndarray,
     floor: int,
     lut: np.ndarray,
-    sums: np.ndarray,
+    out: np.ndarray,
 ) -> bool:
-    """Each foot's floor normal force and its moment, summed in contact order.
+    """Each foot's floor normal force and centre of pressure, from the contacts in order.
 
-    Writes ``sums[k] = (Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z)`` for foot ``k`` of ``lut`` (geom id →
-    foot index, −1 for other geoms) over the floor contacts (``geom`` pairs, ``pos``, normal
-    forces ``fn``); returns whether a geom other than a foot's touches the floor.
+    ``out[k] = (Σ fₙ, CoP x, y, z)`` for foot ``k`` of ``lut`` (geom id → foot index, −1 for
+    other geoms), the CoP zero when the foot carries no force; ``fₙ = force[addr[i]]`` for
+    contact ``i`` (``geom`` pairs, ``pos``). Returns whether a geom other than a foot's
+    touches the floor.
     """
-    sums[:] = 0.0
+    sums = np.zeros((out.shape[0], 4))
     other = False
     for i in range(geom.shape[0]):
         g1, g2 = geom[i, 0], geom[i, 1]
@@ -48,11 +50,16 @@ def _foot_sums(
         if k < 0:
             other = True
             continue
-        f = fn[i]
+        f = force[addr[i]]
         sums[k, 0] += f
         sums[k, 1] += f * pos[i, 0]
         sums[k, 2] += f * pos[i, 1]
         sums[k, 3] += f * pos[i, 2]
+    for k in range(out.shape[0]):
+        fn = sums[k, 0]
+        out[k, 0] = fn
+        for j in range(1, 4):
+            out[k, j] = sums[k, j] / fn if fn > 1e-9 else 0.0
     return other
 
 
@@ -109,7 +116,6 @@ class MujocoBackend(SimulatorClock):
         self._geom_lut = np.full(m.ngeom, -1, dtype=np.int64)
         for k, s in enumerate(rb.SIDES):
             self._geom_lut[sorted(self._foot_geoms[s])] = k
-        self._sums = np.zeros((len(rb.SIDES), 4))
         self._bad = [
             int(getattr(mujoco.mjtWarning, n))
             for n in ("mjWARN_BADQACC", "mjWARN_BADQPOS", "mjWARN_BADQVEL")
@@ -223,20 +229,20 @@ class MujocoBackend(SimulatorClock):
         con = d.contact
         if self._elliptic:
             # With elliptic cones the first row of a contact's block is its normal force.
-            fns = d.efc_force[con.efc_address]
+            addr, force = con.efc_address, d.efc_force
         else:
             f6 = np.zeros(6)
-            fns = np.empty(d.ncon)
+            force = np.empty(d.ncon)
             for i in range(d.ncon):
                 mujoco.mj_contactForce(m, d, i, f6)
-                fns[i] = f6[0]
-        sums = self._sums
-        other = _foot_sums(con.geom, con.pos, fns, self._floor, self._geom_lut, sums)
+                force[i] = f6[0]
+            addr = np.arange(d.ncon)
+        out = np.empty((len(rb.SIDES), 4))
+        self._other_contact = _foot_contacts(
+            con.geom, con.pos, addr, force, self._floor, self._geom_lut, out
+        )
         for k, s in enumerate(rb.SIDES):
-            fn, mx, my, mz = sums[k].tolist()
-            cop = np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3)
-            self._contact[s] = (fn, cop)
-        self._other_contact = other
+            self._contact[s] = (float(out[k, 0]), out[k, 1:4])
 
     # --- reading ----------------------------------------------------------------------------
     def state(self) -> RobotState:
