@@ -24,15 +24,21 @@ lifts it again, and the end rules judge the last stance allowed.)
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from pushrec import lipm
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
-from pushrec.controllers.balance import dcm_cop
+from pushrec.controllers.balance import _dcm_cop, gain_vector
 from pushrec.controllers.kinematics import Kinematics, rot_z
 from pushrec.controllers.swing import Quintic
-from pushrec.controllers.wholebody import flight_torques, reachable_com_height, single_support
+from pushrec.controllers.wholebody import (
+    _LEG0,
+    _reachable_com_height,
+    _single_support,
+    flight_torques,
+)
 from pushrec.records import Phase
 
 
@@ -78,6 +84,14 @@ class StoppingControlSystem:
         self._off_since: float | None = None  # when the support foot last left the floor
         self._off_q = state.q.copy()  # the joint posture it had then
         self.brace_time: float | None = None  # when the stance was given up, if it was
+        # What the compiled stance law reads from the config, in its order.
+        half = kin.foot_half - cfg.balance.cop_margin
+        self._cop_args = np.array([sp.cop_gain, half[0], half[1]], dtype=float)
+        self._height_args = np.array([sp.com_height, cfg.balance.reach * kin.leg_length])
+        self._gains = gain_vector(cfg.balance)
+        self._solve_args = np.array(
+            [cfg.balance.contact_damping, float(cfg.balance.regularization) ** 2]
+        )
 
     @property
     def phase(self) -> Phase:
@@ -129,46 +143,122 @@ class StoppingControlSystem:
         reach = self.kin.foot_half - self.cfg.balance.cop_margin + nxt.margin
         return bool(abs(rel[0]) > reach[0] or abs(rel[1]) > reach[1])
 
-    def _trailing_qdd(self, state: RobotState) -> np.ndarray:
-        sp = self.cfg.stopping
-        qd, vd, ad = self._path.values(state.time)
-        q, v = state.q[self._leg].tolist(), state.qd[self._leg].tolist()
-        kp, kd = sp.joint_kp, sp.joint_kd
-        return np.array([ad[i] + kp * (qd[i] - q[i]) + kd * (vd[i] - v[i]) for i in range(6)])
-
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
-        """Joint torques for this control tick."""
+        """Joint torques for this control tick.
+
+        One compiled call (:func:`_stance_torques`): the CoP law about the sole centre, the
+        CoM height the support leg reaches, the trailing leg's joint PD about its lift path,
+        and the balance law with the whole-body solve.
+        """
         cfg, sp = self.cfg, self.cfg.stopping
-        support = state.feet[self.support]
         if self._stance_lost(state):
             qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
             return flight_torques(dyn, qdd)
-        cop, _ = dcm_cop(
-            state,
-            support=self.support,
-            target_xy=support.pos[:2],
-            gain=sp.cop_gain,
-            foot_half=self.kin.foot_half,
-            margin=cfg.balance.cop_margin,
-            gravity=cfg.gravity,
+        support = state.feet[self.support]
+        qd, vd, ad = self._path.values(state.time)
+        tau, cop = np.empty(12), np.empty(2)
+        ok = _stance_torques(
+            state.com,
+            state.com_vel,
+            state.base_ang_vel,
+            state.base_rot,
+            state.base_pos,
+            state.q,
+            state.qd,
+            support.pos,
+            support.rot,
+            support.lin_vel,
+            support.ang_vel,
+            self._cop_args,
+            self.kin.hip_offset[self.support],
+            self._height_args,
+            np.array(qd),
+            np.array(vd),
+            np.array(ad),
+            self._leg.start,
+            self.yaw,
+            sp.joint_kp,
+            sp.joint_kd,
+            self._gains,
+            dyn.mass_matrix,
+            dyn.bias,
+            dyn.foot_jac[self.support],
+            dyn.foot_jacdot_v[self.support],
+            dyn.foot_jac[self.trailing],
+            dyn.foot_jacdot_v[self.trailing],
+            _LEG0[self.support],
+            _LEG0[self.trailing],
+            self._solve_args,
+            float(dyn.total_mass),
+            cfg.gravity,
+            tau,
+            cop,
         )
+        if not ok:
+            raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
         self.cop = cop
-        height = reachable_com_height(
-            state,
-            side=self.support,
-            foot_xy=support.pos[:2],
-            nominal=sp.com_height,
-            kin=self.kin,
-            reach=cfg.balance.reach,
+        return tau
+
+
+@njit(cache=True)
+def _stance_torques(
+    com: np.ndarray,
+    com_vel: np.ndarray,
+    base_ang_vel: np.ndarray,
+    base_rot: np.ndarray,
+    base_pos: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    foot_pos: np.ndarray,
+    foot_rot: np.ndarray,
+    foot_lin_vel: np.ndarray,
+    foot_ang_vel: np.ndarray,
+    cop_args: np.ndarray,
+    hip_offset: np.ndarray,
+    height_args: np.ndarray,
+    path_q: np.ndarray,
+    path_v: np.ndarray,
+    path_a: np.ndarray,
+    leg0: int,
+    yaw: float,
+    joint_kp: float,
+    joint_kd: float,
+    gains: np.ndarray,
+    m: np.ndarray,
+    bias: np.ndarray,
+    jc: np.ndarray,
+    jc_dv: np.ndarray,
+    jf: np.ndarray,
+    jf_dv: np.ndarray,
+    sup0: int,
+    fre0: int,
+    solve_args: np.ndarray,
+    mass: float,
+    gravity: float,
+    tau: np.ndarray,
+    cop: np.ndarray,
+) -> bool:
+    """The stance's torques, compiled; writes ``tau`` and the CoP, False if singular.
+
+    ``cop_args``: (β, half-length, half-width) of the CoP law; ``height_args``: (nominal CoM
+    height, reach · leg length); ``solve_args``: (contact damping, regularization²).
+    """
+    cx, cy, _, _ = _dcm_cop(
+        com, com_vel, foot_pos, foot_rot, foot_pos[0], foot_pos[1], cop_args[0], cop_args[1],
+        cop_args[2], gravity,
+    )  # fmt: skip
+    cop[0], cop[1] = cx, cy
+    height = _reachable_com_height(
+        base_rot, base_pos, hip_offset, com[2], foot_pos[0], foot_pos[1], 0.0, 0.0,
+        height_args[0], height_args[1],
+    )  # fmt: skip
+    qdd = np.empty(6)  # the trailing leg's joint PD about its lift path
+    for i in range(6):
+        qdd[i] = (
+            path_a[i] + joint_kp * (path_q[i] - q[leg0 + i]) + joint_kd * (path_v[i] - qd[leg0 + i])
         )
-        return single_support(
-            state,
-            dyn,
-            support=self.support,
-            cop_xy=cop,
-            com_height=height,
-            yaw=self.yaw,
-            free_qdd=self._trailing_qdd(state),
-            gains=cfg.balance,
-            gravity=cfg.gravity,
-        )
+    return _single_support(
+        com, com_vel, base_ang_vel, base_rot, foot_pos, foot_lin_vel, foot_ang_vel, cx, cy,
+        height, yaw, gains, m, bias, jc, jc_dv, jf, jf_dv, qdd,
+        sup0, fre0, True, solve_args[0], solve_args[1], mass, gravity, tau,
+    )  # fmt: skip

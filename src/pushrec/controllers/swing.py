@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from pushrec.backends.base import FootState
 from pushrec.config import FootTaskConfig, SwingConfig
-from pushrec.controllers.kinematics import heading_error
+from pushrec.controllers.kinematics import _heading_error
 
 
 def _sign(x: float) -> float:
@@ -22,20 +23,30 @@ def _floats(z: np.ndarray | list[float] | float) -> list[float]:
         return [float(v) for v in z]
     if isinstance(z, float | int):
         return [float(z)]
+    if isinstance(z, np.ndarray) and z.ndim == 1 and z.dtype == np.float64:
+        return z.tolist()
     return np.atleast_1d(np.asarray(z, dtype=float)).tolist()
 
 
 class Quintic:
     """Minimum-jerk polynomial from (x0, v0, a0) at t0 to (x1, 0, 0) at t1, per coordinate."""
 
-    __slots__ = ("_rows", "coeffs", "t0", "t1")
+    __slots__ = ("_coeffs", "_rows", "t0", "t1")
 
-    def __init__(self, t0: float, t1: float, coeffs: np.ndarray) -> None:
+    def __init__(self, t0: float, t1: float, rows: list[tuple[float, ...]]) -> None:
         self.t0, self.t1 = float(t0), float(t1)
-        self.coeffs = coeffs  # (6, d)
-        # Per coordinate, as plain floats: evaluating a few coordinates in Python is several
-        # times faster than NumPy on (6, d) arrays, and gives the same numbers.
-        self._rows = [tuple(col) for col in coeffs.T.tolist()]
+        # Per coordinate, the six coefficients as plain floats: evaluating a few coordinates
+        # in Python is several times faster than NumPy on (6, d) arrays, and gives the same
+        # numbers.
+        self._rows = rows
+        self._coeffs: np.ndarray | None = None
+
+    @property
+    def coeffs(self) -> np.ndarray:
+        """The coefficients (6, d), lowest power first."""
+        if self._coeffs is None:
+            self._coeffs = np.array(self._rows, dtype=float).T
+        return self._coeffs
 
     @classmethod
     def plan(
@@ -44,8 +55,10 @@ class Quintic:
         """Plan a segment; ``t1`` is at least one millisecond after ``t0``."""
         t = max(t1 - t0, 1e-3)
         t2, t3, t4, t5 = t**2, t**3, t**4, t**5
-        cols = []
-        for x0_, v0_, a0_, x1_ in zip(*(_floats(z) for z in (x0, v0, a0, x1)), strict=True):
+        rows = []
+        for x0_, v0_, a0_, x1_ in zip(
+            _floats(x0), _floats(v0), _floats(a0), _floats(x1), strict=True
+        ):
             # Residuals the cubic-to-quintic terms must make up at t1: position, velocity, accel.
             d = x1_ - x0_ - v0_ * t - 0.5 * a0_ * t2
             vt = (-v0_ - a0_ * t) * t
@@ -53,9 +66,8 @@ class Quintic:
             c3 = (10 * d - 4 * vt + 0.5 * at2) / t3
             c4 = (-15 * d + 7 * vt - at2) / t4
             c5 = (6 * d - 3 * vt + 0.5 * at2) / t5
-            cols.append((x0_, v0_, 0.5 * a0_, c3, c4, c5))
-        coeffs = np.array(cols).T.reshape(6, len(cols))
-        return cls(t0, t0 + t, coeffs)
+            rows.append((x0_, v0_, 0.5 * a0_, c3, c4, c5))
+        return cls(t0, t0 + t, rows)
 
     def positions(self, ts: np.ndarray) -> np.ndarray:
         """Positions (len(ts), d) at many times at once."""
@@ -339,11 +351,8 @@ class SwingTrajectory:
     def retarget(self, t: float, target_xy: np.ndarray) -> None:
         """Move the landing point; the path stays smooth from the current desired state."""
         target = self.reachable(target_xy)
-        moved = (
-            float(np.max(np.abs(target - self.target_xy)))
-            if self.target_xy[0] == self.target_xy[0]
-            else 1.0
-        )
+        (nx, ny), (ox, oy) = target.tolist(), self.target_xy.tolist()
+        moved = max(abs(nx - ox), abs(ny - oy)) if ox == ox else 1.0  # NaN: no target yet
         if moved < self.retarget_tolerance or t >= self.t_travel:
             return
         self.target_xy = target
@@ -402,6 +411,44 @@ def foot_task_acc(
     gains: FootTaskConfig,
 ) -> np.ndarray:
     """Desired sole acceleration (linear, angular; world) from a PD about a path, foot flat."""
-    lin = acc + gains.kp * (pos - foot.pos) + gains.kd * (vel - foot.lin_vel)
-    ang = gains.rot_kp * np.array(heading_error(yaw, foot.rot)) - gains.rot_kd * foot.ang_vel
-    return np.concatenate([lin, ang])
+    out = np.empty(6)
+    _foot_task_acc(
+        foot.pos,
+        foot.rot,
+        foot.lin_vel,
+        foot.ang_vel,
+        np.asarray(pos, dtype=float),
+        np.asarray(vel, dtype=float),
+        np.asarray(acc, dtype=float),
+        float(yaw),
+        float(gains.kp),
+        float(gains.kd),
+        float(gains.rot_kp),
+        float(gains.rot_kd),
+        out,
+    )
+    return out
+
+
+@njit(cache=True)
+def _foot_task_acc(
+    foot_pos: np.ndarray,
+    foot_rot: np.ndarray,
+    foot_vel: np.ndarray,
+    foot_ang_vel: np.ndarray,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    acc: np.ndarray,
+    yaw: float,
+    kp: float,
+    kd: float,
+    rot_kp: float,
+    rot_kd: float,
+    out: np.ndarray,
+) -> None:
+    """:func:`foot_task_acc`, compiled, into ``out``."""
+    for i in range(3):
+        out[i] = acc[i] + kp * (pos[i] - foot_pos[i]) + kd * (vel[i] - foot_vel[i])
+    err = _heading_error(yaw, foot_rot)
+    for i in range(3):
+        out[3 + i] = rot_kp * err[i] - rot_kd * foot_ang_vel[i]
