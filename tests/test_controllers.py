@@ -67,6 +67,17 @@ def _swing(target: tuple[float, float], crossing: bool = False) -> SwingTrajecto
     )
 
 
+def test_compiled_quintic_values_are_the_python_ones() -> None:
+    """The stopping stance evaluates its 6-joint lift path compiled: the same numbers."""
+    rng = np.random.default_rng(3)
+    q = Quintic.plan(0.2, 0.45, rng.normal(size=6), rng.normal(size=6), rng.normal(size=6),
+                     rng.normal(size=6))  # fmt: skip
+    out = np.empty((3, 6))
+    for t in (0.1, 0.2, 0.3137, 0.45, 0.7):
+        q.values_into(t, out)
+        assert out.tolist() == [list(v) for v in q.values(t)]
+
+
 def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None:
     sw = _swing((0.3, 0.2))
     p = sw(0.25)[0]

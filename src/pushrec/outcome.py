@@ -141,7 +141,7 @@ class EndRules:
         self._stances = 0  # stopping stances begun
 
     def _blown_up(self, s: RobotState, warnings: dict[str, int] | None) -> None:
-        if not all(math.isfinite(x) for x in s.com.tolist() + s.com_vel.tolist()):
+        if not all(map(math.isfinite, s.com.tolist() + s.com_vel.tolist())):
             raise NumericalFailure(f"non-finite state at t = {s.time:.3f} s")
         if warnings is not None:
             raise NumericalFailure(f"simulator instability: {warnings}")

@@ -9,11 +9,38 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, FootState, RobotState
 
 Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
+_STATE_SIZE = 87  # floats ModelView.state gathers (see its _gather)
+
+
+@njit(cache=True)
+def _gather(
+    parts: tuple[np.ndarray, ...],
+    prev_com_vel: np.ndarray,
+    prev_angmom: np.ndarray,
+    inv_dt: float,
+    out: np.ndarray,
+) -> None:
+    """Copy ``parts`` end to end into ``out``, then the rates after them.
+
+    The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum (``out[6:9]``),
+    ``(now − prev)·inv_dt``, into the six floats after the parts (left as they are when
+    ``inv_dt`` is 0).
+    """
+    k = 0
+    for a in parts:
+        for i in range(a.shape[0]):
+            out[k] = a[i]
+            k += 1
+    if inv_dt != 0.0:
+        for i in range(3):
+            out[k + i] = (out[3 + i] - prev_com_vel[i]) * inv_dt
+            out[k + 3 + i] = (out[6 + i] - prev_angmom[i]) * inv_dt
 
 
 def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
@@ -80,6 +107,8 @@ class ModelView:
         )
         if any(a.base is None for a in self._gather if a is not self._vel):
             raise RuntimeError("joint addresses are not contiguous: state() needs views")
+        if sum(len(a) for a in self._gather) != _STATE_SIZE:
+            raise RuntimeError("the state gather does not add up to _STATE_SIZE floats")
         self.reset_rates()
 
     def reset_rates(self) -> None:
@@ -94,13 +123,18 @@ class ModelView:
         vel, (s0, s1) = self._vel, self._soles
         mujoco.mj_objectVelocity(m, d, self._site, s0, vel[0:6], 0)
         mujoco.mj_objectVelocity(m, d, self._site, s1, vel[6:12], 0)
-        # One gather into a fresh buffer; the state's arrays are views of it.
-        buf = np.concatenate(self._gather)
-        com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
+        # One gather into a fresh buffer; the state's arrays are views of it. Its tail holds
+        # the CoM acceleration and the momentum rate over the last sample (finite differences).
+        buf = np.empty(_STATE_SIZE + 6)
         prev = self._prev
-        if prev is not None and t > prev[0]:
-            inv = 1.0 / (t - prev[0])
-            self._acc = ((com_vel - prev[1]) * inv, (angmom - prev[2]) * inv)
+        rates = prev is not None and t > prev[0]
+        if rates:
+            assert prev is not None
+            _gather(self._gather, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
+            self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 :])
+        else:
+            _gather(self._gather, self._vel, self._vel, 0.0, buf)
+        com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         self._prev = (t, com_vel, angmom)
         base_rot = buf[39:48].reshape(3, 3)
         feet = {}

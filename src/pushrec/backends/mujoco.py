@@ -122,6 +122,9 @@ class MujocoBackend(SimulatorClock):
         ]
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._warning_counts = self.data.warning.number  # a view: MuJoCo's live counters
+        self._xfrc = self.data.xfrc_applied[self._torso]  # a view: the torso's applied wrench
+        self._pushing = False
+        self._neg_limits = -self._limits
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
         self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
         self._other_contact = False
@@ -144,6 +147,7 @@ class MujocoBackend(SimulatorClock):
         self.view.reset_rates()
         self._push = None
         self.data.xfrc_applied[:] = 0.0
+        self._pushing = False  # whether the push's force is in xfrc_applied
         mujoco.mj_forward(self.model, self.data)
         self._read_contacts()
         self._fresh = True
@@ -180,10 +184,13 @@ class MujocoBackend(SimulatorClock):
             self._fresh = True
 
     def _set_push_force(self, active: bool) -> None:
-        xfrc = self.data.xfrc_applied[self._torso]
+        xfrc = self._xfrc
         if not active or self._push is None:
-            xfrc[:] = 0.0
+            if self._pushing:
+                xfrc[:] = 0.0
+                self._pushing = False
             return
+        self._pushing = True
         d = self.data
         rot = d.xmat[self._torso].reshape(3, 3)
         point = d.xpos[self._torso] + rot @ np.asarray(self._push.point, dtype=float)
@@ -199,7 +206,7 @@ class MujocoBackend(SimulatorClock):
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         m, d = self.model, self.data
-        np.minimum(np.maximum(torques, -self._limits), self._limits, out=d.ctrl)  # clipped
+        np.minimum(np.maximum(torques, self._neg_limits), self._limits, out=d.ctrl)  # clipped
         remaining = n
         while remaining > 0:
             k = self.steps

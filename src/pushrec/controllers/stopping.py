@@ -84,6 +84,7 @@ class StoppingControlSystem:
         self._off_since: float | None = None  # when the support foot last left the floor
         self._off_q = state.q.copy()  # the joint posture it had then
         self.brace_time: float | None = None  # when the stance was given up, if it was
+        self._path_values = np.empty((3, 6))  # the lift path now (a buffer)
         # What the compiled stance law reads from the config, in its order.
         half = kin.foot_half - cfg.balance.cop_margin
         self._cop_args = np.array([sp.cop_gain, half[0], half[1]], dtype=float)
@@ -155,7 +156,8 @@ class StoppingControlSystem:
             qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
             return flight_torques(dyn, qdd)
         support = state.feet[self.support]
-        qd, vd, ad = self._path.values(state.time)
+        path = self._path_values
+        self._path.values_into(state.time, path)
         tau, cop = np.empty(12), np.empty(2)
         ok = _stance_torques(
             state.com,
@@ -172,9 +174,7 @@ class StoppingControlSystem:
             self._cop_args,
             self.kin.hip_offset[self.support],
             self._height_args,
-            np.array(qd),
-            np.array(vd),
-            np.array(ad),
+            path,
             self._leg.start,
             self.yaw,
             sp.joint_kp,
@@ -216,9 +216,7 @@ def _stance_torques(
     cop_args: np.ndarray,
     hip_offset: np.ndarray,
     height_args: np.ndarray,
-    path_q: np.ndarray,
-    path_v: np.ndarray,
-    path_a: np.ndarray,
+    path: np.ndarray,
     leg0: int,
     yaw: float,
     joint_kp: float,
@@ -240,6 +238,7 @@ def _stance_torques(
 ) -> bool:
     """The stance's torques, compiled; writes ``tau`` and the CoP, False if singular.
 
+    ``path``: the lift path's joint positions, velocities and accelerations now (3, 6);
     ``cop_args``: (β, half-length, half-width) of the CoP law; ``height_args``: (nominal CoM
     height, reach · leg length); ``solve_args``: (contact damping, regularization²).
     """
@@ -255,7 +254,9 @@ def _stance_torques(
     qdd = np.empty(6)  # the trailing leg's joint PD about its lift path
     for i in range(6):
         qdd[i] = (
-            path_a[i] + joint_kp * (path_q[i] - q[leg0 + i]) + joint_kd * (path_v[i] - qd[leg0 + i])
+            path[2, i]
+            + joint_kp * (path[0, i] - q[leg0 + i])
+            + joint_kd * (path[1, i] - qd[leg0 + i])
         )
     return _single_support(
         com, com_vel, base_ang_vel, base_rot, foot_pos, foot_lin_vel, foot_ang_vel, cx, cy,

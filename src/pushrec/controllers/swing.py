@@ -69,6 +69,14 @@ class Quintic:
             rows.append((x0_, v0_, 0.5 * a0_, c3, c4, c5))
         return cls(t0, t0 + t, rows)
 
+    def values_into(self, t: float, out: np.ndarray) -> None:
+        """Position, velocity and acceleration at time t into ``out`` (3, d), compiled.
+
+        The same polynomial and operations as :meth:`values` (the same numbers), for a path
+        of several coordinates evaluated every control tick.
+        """
+        _quintic_values(self.coeffs, self.t0, self.t1, t, out)
+
     def positions(self, ts: np.ndarray) -> np.ndarray:
         """Positions (len(ts), d) at many times at once."""
         s = np.clip(np.asarray(ts, dtype=float) - self.t0, 0.0, self.t1 - self.t0)[:, None]
@@ -94,6 +102,22 @@ class Quintic:
         """Position, velocity and acceleration at time t (held constant after t1)."""
         x, v, a = self.values(t)
         return np.array(x), np.array(v), np.array(a)
+
+
+@njit(cache=True)
+def _quintic_values(c: np.ndarray, t0: float, t1: float, t: float, out: np.ndarray) -> None:
+    """:meth:`Quintic.values` of coefficients ``c`` (6, d) into ``out`` (3, d)."""
+    s = min(max(t - t0, 0.0), t1 - t0)
+    held = t >= t1
+    for j in range(c.shape[1]):
+        c0, c1, c2, c3, c4, c5 = c[0, j], c[1, j], c[2, j], c[3, j], c[4, j], c[5, j]
+        out[0, j] = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+        if held:
+            out[1, j] = 0.0
+            out[2, j] = 0.0
+        else:
+            out[1, j] = c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)))
+            out[2, j] = 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))
 
 
 class Path:
