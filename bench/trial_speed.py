@@ -120,19 +120,21 @@ def physics_in_trials(sim: Simulation) -> float:
 
 
 # Where a control tick's time goes: (label, module file suffix, function) entry points whose
-# cumulative time --profile reports. Nested ones (the whole-body solve inside the controller)
-# are shown indented under their parent.
+# cumulative time --profile reports, nested ones indented under their parent. Compiled (numba)
+# kernels are invisible to cProfile: their time is their Python caller's.
 PROFILE = (
     ("backend: state read", "backends/mujoco.py|backends/pybullet.py", "state"),
     ("backend: dynamics (M, h, J)", "backends/mujoco.py|backends/pybullet.py", "dynamics"),
     ("backend: step (physics)", "backends/mujoco.py|backends/pybullet.py", "step"),
     ("end rules and measures", "outcome.py", "check"),
     ("control systems", "controllers/capture.py", "__call__"),
-    ("  step-location calculator + learner", "step_location.py", "__call__"),
-    ("  calculator's decision state", "step_location.py", "decision_state"),
-    ("  swing path", "controllers/swing.py", "__call__"),
-    ("  balance law (ground wrench)", "controllers/balance.py", "ground_wrench"),
-    ("  whole-body inverse dynamics", "controllers/wholebody.py", "support_torques"),
+    ("  Stepping Control System", "controllers/stepping.py", "__call__"),
+    ("    step-location calculator + learner", "step_location.py", "__call__"),
+    ("    calculator's decision state", "step_location.py", "decision_state"),
+    ("    swing path", "controllers/swing.py", "__call__"),
+    ("    swing re-plan", "controllers/swing.py", "retarget"),
+    ("    single support (balance law + solve)", "controllers/wholebody.py", "single_support"),
+    ("  Stopping Control System (compiled)", "controllers/stopping.py", "__call__"),
     ("recording", "recording.py", "tick"),
 )
 
