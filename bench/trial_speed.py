@@ -47,10 +47,12 @@ def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
             import pybullet
 
             c, body, joints, forces = be.client, be.body, be.joints, tau.tolist()
+            # Looked up once, as the trial loop does (BulletClient builds a partial per lookup)
+            set_torques, step_simulation = c.setJointMotorControlArray, c.stepSimulation
             t = time.perf_counter()
             for _ in range(chunk):
-                c.setJointMotorControlArray(body, joints, pybullet.TORQUE_CONTROL, forces=forces)
-                c.stepSimulation()
+                set_torques(body, joints, pybullet.TORQUE_CONTROL, forces=forces)
+                step_simulation()
         else:
             import mujoco
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -184,12 +185,15 @@ class PybulletBackend(SimulatorClock):
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         c, body = self.client, self.body
+        # The client's methods, looked up once (BulletClient builds a partial per lookup).
+        set_torques, step_simulation = c.setJointMotorControlArray, c.stepSimulation
+        contact_points = c.getContactPoints
         forces = self.clip(torques).tolist()
         sums = {side: [0.0, 0.0, 0.0, 0.0] for side in rb.SIDES}  # force, then force × CoP
         other = False
         joints, torque_control = self.joints, pybullet.TORQUE_CONTROL
         for _ in range(n):
-            c.setJointMotorControlArray(body, joints, torque_control, forces=forces)
+            set_torques(body, joints, torque_control, forces=forces)
             if self._push is not None and self.push_active(self.steps):
                 pos, orn = c.getBasePositionAndOrientation(body)
                 rot = _rot(orn)
@@ -198,11 +202,11 @@ class PybulletBackend(SimulatorClock):
                 c.applyExternalForce(
                     body, -1, self._push.force.tolist(), point.tolist(), pybullet.WORLD_FRAME
                 )
-            c.stepSimulation()
+            step_simulation()
             self.steps += 1
-            step_contacts, step_other = self._contact_sums()
+            step, step_other = self._contact_sums(contact_points)
             other = other or step_other
-            for side, (fn, mx, my, mz) in step_contacts.items():
+            for side, (fn, mx, my, mz) in step.items():
                 acc = sums[side]
                 # Through the step's CoP (force × CoP, not the moment itself): the numbers of
                 # the step-by-step CoP average this backend has always reported.
@@ -254,12 +258,18 @@ class PybulletBackend(SimulatorClock):
         mujoco.mj_rne(m, d, 0, d.qfrc_bias)
         self._synced_at = self.steps
 
-    def _contact_sums(self) -> tuple[dict[str, tuple[float, float, float, float]], bool]:
-        """Per foot: total normal force and its moment (Σ fₙ·p), in plain floats."""
+    def _contact_sums(
+        self, contact_points: Callable[..., Any] | None = None
+    ) -> tuple[dict[str, list[float]], bool]:
+        """Per foot: total normal force and its moment ``[Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z]``.
+
+        Plain floats; ``contact_points``: the client's ``getContactPoints``, if looked up already.
+        """
         totals = {s: [0.0, 0.0, 0.0, 0.0] for s in rb.SIDES}
         other = False
         foot_of = self._foot_of
-        for cp in self.client.getContactPoints(bodyA=self.body, bodyB=self.plane):
+        points = contact_points or self.client.getContactPoints
+        for cp in points(bodyA=self.body, bodyB=self.plane):
             link, fn = cp[3], cp[9]
             side = foot_of.get(link)
             if side is None:
@@ -270,7 +280,7 @@ class PybulletBackend(SimulatorClock):
             acc[1] += fn * p[0]
             acc[2] += fn * p[1]
             acc[3] += fn * p[2]
-        return {s: (t[0], t[1], t[2], t[3]) for s, t in totals.items()}, other
+        return totals, other
 
     def _contacts(self) -> tuple[Contacts, bool]:
         sums, other = self._contact_sums()
