@@ -127,9 +127,7 @@ class ModelView:
         # the CoM acceleration and the momentum rate over the last sample (finite differences).
         buf = np.empty(_STATE_SIZE + 6)
         prev = self._prev
-        rates = prev is not None and t > prev[0]
-        if rates:
-            assert prev is not None
+        if prev is not None and t > prev[0]:
             _gather(self._gather, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
             self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 :])
         else:
