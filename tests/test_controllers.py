@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pushrec.backends.base import N_BASE, RobotState
+from pushrec.controllers.balance import ground_wrench
 from pushrec.controllers.kinematics import (
     Kinematics,
     clamp_to_foot,
@@ -20,7 +21,7 @@ from pushrec.controllers.kinematics import (
 )
 from pushrec.controllers.stopping import StoppingControlSystem
 from pushrec.controllers.swing import Quintic, SwingTrajectory
-from pushrec.controllers.wholebody import flight_torques
+from pushrec.controllers.wholebody import flight_torques, single_support, support_torques
 from pushrec.trial import Simulation
 
 
@@ -186,6 +187,32 @@ def test_flight_torques_give_the_joint_accelerations(sim: Simulation) -> None:
     # With no contact: M v̇ + h = Sᵀτ.
     vdot = np.linalg.solve(dyn.mass_matrix, np.r_[np.zeros(N_BASE), tau] - dyn.bias)
     np.testing.assert_allclose(vdot[N_BASE:], qdd, atol=1e-8)
+
+
+@pytest.mark.parametrize("task", ["joint", "cartesian"])
+def test_single_support_is_the_balance_law_then_the_solve(sim: Simulation, task: str) -> None:
+    """The one compiled call gives the torques of its two steps called one by one."""
+    state = sim.initial_state()
+    dyn = sim.backend.dynamics()
+    ctrl, foot = sim.ctrl, state.feet["right"]
+    rng = np.random.default_rng(1)
+    free = {"free_qdd" if task == "joint" else "free_acc": rng.normal(size=6)}
+    cop = foot.pos[:2] + np.array([0.03, -0.01])
+    law = {"cop_xy": cop, "com_height": 0.9, "yaw": 0.1, "gains": ctrl.balance}
+    wrench = ground_wrench(state, support="right", mass=dyn.total_mass, gravity=ctrl.gravity, **law)
+    assert wrench[2] > 0.5 * dyn.total_mass * ctrl.gravity  # the floor pushes up
+    stepwise = support_torques(
+        dyn,
+        support="right",
+        wrench=wrench,
+        support_vel=np.concatenate([foot.lin_vel, foot.ang_vel]),
+        free="left",
+        contact_damping=ctrl.balance.contact_damping,
+        regularization=ctrl.balance.regularization,
+        **free,
+    )
+    fused = single_support(state, dyn, support="right", gravity=ctrl.gravity, **law, **free)
+    assert fused.tolist() == stepwise.tolist()
 
 
 def _airborne(s: RobotState, side: str, t: float) -> RobotState:
