@@ -37,7 +37,9 @@ from pushrec.controllers.wholebody import (
     _LEG0,
     _reachable_com_height,
     _single_support,
+    eom_args,
     flight_torques,
+    solved,
 )
 from pushrec.records import Phase
 
@@ -180,12 +182,7 @@ class StoppingControlSystem:
             sp.joint_kp,
             sp.joint_kd,
             self._gains,
-            dyn.mass_matrix,
-            dyn.bias,
-            dyn.foot_jac[self.support],
-            dyn.foot_jacdot_v[self.support],
-            dyn.foot_jac[self.trailing],
-            dyn.foot_jacdot_v[self.trailing],
+            *eom_args(dyn, self.support, self.trailing),
             _LEG0[self.support],
             _LEG0[self.trailing],
             self._solve_args,
@@ -194,8 +191,7 @@ class StoppingControlSystem:
             tau,
             cop,
         )
-        if not ok:
-            raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
+        tau = solved(ok, tau)
         self.cop = cop
         return tau
 

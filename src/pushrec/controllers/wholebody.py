@@ -30,6 +30,28 @@ from pushrec.controllers.kinematics import Kinematics
 _LEG0 = {"left": N_BASE, "right": N_BASE + 6}
 
 
+def eom_args(dyn: Dynamics, support: str, free: str) -> tuple[np.ndarray, ...]:
+    """What the compiled solves read of the equations of motion, in their order.
+
+    ``(M, h, J_support, J̇v_support, J_free, J̇v_free)``.
+    """
+    return (
+        dyn.mass_matrix,
+        dyn.bias,
+        dyn.foot_jac[support],
+        dyn.foot_jacdot_v[support],
+        dyn.foot_jac[free],
+        dyn.foot_jacdot_v[free],
+    )
+
+
+def solved(ok: bool, tau: np.ndarray) -> np.ndarray:
+    """``tau`` if a compiled solve succeeded; a singular system raises ``LinAlgError``."""
+    if not ok:
+        raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
+    return tau
+
+
 def support_torques(
     dyn: Dynamics,
     *,
@@ -58,18 +80,12 @@ def support_torques(
         contact_damping: 1/s, gain that removes residual support-foot velocity.
         regularization: Tikhonov weight on v̇ (dimensionless, relative).
     """
-    jc = dyn.foot_jac[support]
     joint_space = free_qdd is not None
     if not joint_space:
         assert free_acc is not None, "give free_acc or free_qdd"
     tau = np.empty(dyn.mass_matrix.shape[0] - N_BASE)
     ok = _support_torques(
-        dyn.mass_matrix,
-        dyn.bias,
-        jc,
-        dyn.foot_jacdot_v[support],
-        dyn.foot_jac[free],
-        dyn.foot_jacdot_v[free],
+        *eom_args(dyn, support, free),
         np.asarray(wrench, dtype=float),
         np.asarray(support_vel, dtype=float),
         np.asarray(free_qdd if joint_space else free_acc, dtype=float),
@@ -81,9 +97,7 @@ def support_torques(
         1.0 / dyn.total_mass,
         tau,
     )
-    if not ok:
-        raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
-    return tau
+    return solved(ok, tau)
 
 
 @njit(cache=True)
@@ -306,12 +320,7 @@ def single_support(
         float(com_height),
         float(yaw),
         gain_vector(gains),
-        dyn.mass_matrix,
-        dyn.bias,
-        dyn.foot_jac[support],
-        dyn.foot_jacdot_v[support],
-        dyn.foot_jac[free],
-        dyn.foot_jacdot_v[free],
+        *eom_args(dyn, support, free),
         np.asarray(free_qdd if joint_space else free_acc, dtype=float),
         _LEG0[support],
         _LEG0[free],
@@ -322,9 +331,7 @@ def single_support(
         float(gravity),
         tau,
     )
-    if not ok:
-        raise np.linalg.LinAlgError("singular whole-body system (its normal matrix is not SPD)")
-    return tau
+    return solved(ok, tau)
 
 
 @njit(cache=True)
