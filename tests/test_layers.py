@@ -15,6 +15,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pushrec"
 # Module (dotted, without the package) or sub-package → layer number.
 LAYERS: dict[str, int] = {
     "records": 0,
+    "kernel_cache": 0,
     "robot": 1,
     "urdf": 1,
     "mjcf": 1,

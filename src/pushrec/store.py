@@ -38,9 +38,10 @@ from pushrec.records import TrialResult, TrialSpec
 PACKAGE = Path(__file__).resolve().parent
 PHYSICS_KEYS = ("backend", "robot", "controller", "trial", "stopped", "measures", "step")
 # The modules a trial's outcome depends on: every module the trial loop, the backends and the
-# controllers import, however indirectly (tests/test_store.py walks the imports). Two are left
-# out: config.py (schemas; the values that shape a trial are in PHYSICS_KEYS' blocks) and the
-# learners (they shape learned trials through their key, the learner's fingerprint).
+# controllers import, however indirectly (tests/test_store.py walks the imports). Three are
+# left out: config.py (schemas; the values that shape a trial are in PHYSICS_KEYS' blocks), the
+# learners (they shape learned trials through their key, the learner's fingerprint) and
+# kernel_cache.py (where compiled kernels are kept, not what they compute).
 PHYSICS_SOURCES = (
     "records.py",
     "robot.py",
@@ -54,7 +55,7 @@ PHYSICS_SOURCES = (
     "backends",
     "controllers",
 )
-PHYSICS_SOURCES_EXEMPT = ("config.py", "learners", "__init__.py")
+PHYSICS_SOURCES_EXEMPT = ("config.py", "learners", "kernel_cache.py", "__init__.py")
 # Config keys (block, dotted key) that only follow-up steps read: left out of the key of a
 # one-step trial (trial.max_steps = 1).
 ONE_STEP_UNUSED = (("step", "follow_up"), ("controller", "stopping.next_step"))

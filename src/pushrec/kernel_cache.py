@@ -1,0 +1,63 @@
+"""Where numba keeps the compiled kernels: a folder named after the kernels' sources.
+
+numba's on-disk cache (``@njit(cache=True)``) is invalidated by a change to the file of the
+function it caches, not by a change to the files of the kernels that function calls: a kernel
+in ``wholebody.py`` that calls one in ``balance.py`` keeps running the old ``balance.py`` code
+after an edit, silently. So the cache lives in a folder named after a digest of every source
+file that defines a kernel: any edit to any kernel starts a fresh cache, and the kernels are
+compiled again once (about 15 s).
+
+:func:`use_kernel_cache` runs when the package is imported (``pushrec/__init__.py``), before
+any kernel is defined. A ``NUMBA_CACHE_DIR`` of the user's is kept as the parent folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent
+KERNEL_MARK = b"@njit"  # how a source file that defines a compiled kernel is recognised
+PREFIX = "numba-"  # cache folders are PREFIX + digest
+
+
+def kernel_sources(root: Path = PACKAGE) -> list[Path]:
+    """The source files under ``root`` that define a compiled kernel, in a fixed order."""
+    this = Path(__file__).resolve()
+    return [f for f in sorted(root.rglob("*.py")) if f != this and KERNEL_MARK in f.read_bytes()]
+
+
+def kernel_digest(root: Path = PACKAGE) -> str:
+    """A digest of the names and contents of the kernel sources under ``root``."""
+    h = hashlib.sha256()
+    for f in kernel_sources(root):
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def kernel_cache_dir(root: Path = PACKAGE) -> Path:
+    """The cache folder for the kernels under ``root`` as they are now."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    base = Path(user) if user else root / "__pycache__"
+    return base / f"{PREFIX}{kernel_digest(root)}"
+
+
+def use_kernel_cache(root: Path = PACKAGE) -> Path:
+    """Point numba's cache at :func:`kernel_cache_dir`; drop the package's stale cache folders.
+
+    Only folders in the package's own ``__pycache__`` are removed (never a user's
+    ``NUMBA_CACHE_DIR``), and only other digests' ones.
+    """
+    import numba.core.config
+
+    path = kernel_cache_dir(root)
+    numba.core.config.CACHE_DIR = str(path)
+    if not os.environ.get("NUMBA_CACHE_DIR") and path.parent.is_dir():
+        for old in path.parent.glob(f"{PREFIX}*"):
+            if old != path:
+                shutil.rmtree(old, ignore_errors=True)
+    return path
