@@ -60,6 +60,10 @@ cache:                   # the results store shared by all runs (finished trials
 evaluate:
   oracle: false          # also sweep an offset grid per test push: what is possible at all
   oracle_grid: {n: null, span: null}  # null: the training grid's points per axis and span
+  # With the oracle: the pushes of one sector (a name below) that have no capture point on the
+  # oracle grid, stepped to a wider grid (25 × 25 of ±0.3 m: 2.5 cm apart) and drawn on one
+  # sheet, fig_oracle_wide_<sector>.png: what one step can do there at all (issue 11).
+  oracle_wide: {sector: null, n: 25, span: 0.3, columns: 5}
   figure_push: [350.0, 0.0]     # [force N, direction deg] of the training push drawn in Fig. 2
   # The test report per direction sector (summary test.sector.<name>.*): each the closed arc
   # from start counter-clockwise to end (degrees, 90 = left); a direction on an edge goes to the

@@ -45,6 +45,7 @@ LAYERS: dict[str, int] = {
     "sectors": 8,
     "capture_regions": 8,
     "oracle": 8,
+    "oracle_wide": 8,
     "experiments": 9,
     "cli": 10,
 }

@@ -56,12 +56,33 @@ def _check_set(s: dict, prefix: str, table: pd.DataFrame) -> None:
         assert 0 <= mean <= top < 1.0  # m: a step lands within a metre of its target
 
 
+def _check_wide(s: dict, prefix: str, table: pd.DataFrame, out: Path) -> None:
+    """The right sector's pushes without an oracle capture point, on the wider grid."""
+    k = f"{prefix}.oracle_wide.right"
+    none = table[(table["sector"] == "right") & ~table["oracle_stopped"]]
+    assert s[k + ".pushes"] == len(none) == len(s[k + ".per_push"])
+    assert s[k + ".grid"] == "3x3 ±0.3 m"
+    swept = {(f, a) for f, a, _, _ in s[k + ".per_push"]}
+    assert swept == set(zip(none["force"], none["angle_deg"], strict=True))
+    assert 0 <= s[k + ".with_capture_point_actual"] <= s[k + ".with_capture_point"] <= len(none)
+    assert s[k + ".capture_points"] == sum(c for _, _, c, _ in s[k + ".per_push"])
+    figure, csv = (
+        out / f"fig_oracle_wide_right{'' if prefix == 'test' else '_' + prefix}.png",
+        (out / f"oracle_wide_right{'' if prefix == 'test' else '_' + prefix}.csv"),
+    )
+    assert figure.exists() == csv.exists() == (len(none) > 0)
+    if len(none):
+        assert len(pd.read_csv(csv)) == 9 * len(none)
+
+
 def test_offline_smoke_reports_sectors_the_oracle_and_the_random_set(tmp_path: Path) -> None:
     proc = pushrec(
         "experiment=offline_smoke",
         "evaluate.oracle=true",
         "push.test.random.enabled=true",
         "push.test.random.count=4",
+        "evaluate.oracle_wide.sector=right",
+        "evaluate.oracle_wide.n=3",
         f"cache.dir={tmp_path}/cache",
         "tracking=none",
         f"hydra.run.dir={tmp_path}/run",
@@ -69,9 +90,12 @@ def test_offline_smoke_reports_sectors_the_oracle_and_the_random_set(tmp_path: P
     out = run_dir(proc)
     s = json.loads((out / "summary.json").read_text())
     assert s["test.trials"] == 8 and s["test_random.trials"] == 4
-    _check_set(s, "test", pd.read_csv(out / "test.csv"))
+    table = pd.read_csv(out / "test.csv")
+    _check_set(s, "test", table)
+    _check_wide(s, "test", table, out)
     random = pd.read_csv(out / "test_random.csv")
     _check_set(s, "test_random", random)
+    _check_wide(s, "test_random", random, out)
     assert random["force"].between(150.0, 350.0).all()  # the smoke test grid's force range
     metrics = numeric_metrics(s)  # what MLflow gets
     assert "test.sector.right.learned.stopped" in metrics

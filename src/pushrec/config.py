@@ -460,6 +460,16 @@ class OracleGridConfig:
 
 
 @dataclass
+class OracleWideConfig:
+    """With the oracle: one sector's pushes that have no capture point, on a wider grid."""
+
+    sector: Optional[str] = MISSING  # noqa: UP045 - a name of evaluate.sectors; null: off
+    n: int = MISSING  # offsets per axis
+    span: float = MISSING  # m, ± around each push's LIPM point
+    columns: int = MISSING  # panels per row of the sheet
+
+
+@dataclass
 class SectorConfig:
     """A sector of push directions: the closed arc from ``start`` counter-clockwise to ``end``."""
 
@@ -483,6 +493,7 @@ class EvaluateConfig:
 
     oracle: bool = MISSING
     oracle_grid: OracleGridConfig = field(default_factory=lambda: OracleGridConfig())
+    oracle_wide: OracleWideConfig = field(default_factory=lambda: OracleWideConfig())
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
     sectors: list[SectorConfig] = MISSING  # a direction on an edge goes to the first listed
     force_bands: list[ForceBandConfig] = MISSING  # a push may be in several bands, or none
@@ -590,6 +601,13 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ("grid.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
     ("grid.span", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
     ("evaluate.oracle_grid.n", lambda x: x is None or x >= 1, "null or a whole number >= 1"),
+    ("evaluate.oracle_wide.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
+    (
+        "evaluate.oracle_wide.span",
+        lambda x: _is_number(x) and x >= 0,
+        "a finite number of metres >= 0",
+    ),
+    ("evaluate.oracle_wide.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("online.phases.pre", lambda x: x >= 0, "a whole number of trials >= 0"),
     ("online.phases.learn", lambda x: x >= 0, "a whole number of trials >= 0"),
     ("online.phases.post", lambda x: x >= 0, "a whole number of trials >= 0"),

@@ -7,7 +7,9 @@
    learner sees decision states only, never the push.
 3. Test: every test push with pure LIPM and with the learned calculator; the pushes that are
    not training pushes are also reported on their own (``test.heldout``); the paired outcomes
-   give an exact McNemar test. ``evaluate.oracle=true`` also sweeps a grid per test push.
+   give an exact McNemar test. ``evaluate.oracle=true`` also sweeps a grid per test push;
+   ``evaluate.oracle_wide.sector`` then widens the grid of that sector's pushes it finds no
+   capture point for (:mod:`pushrec.oracle_wide`, ``fig_oracle_wide_<sector>.png``).
 4. ``push.test.random.enabled=true``: the same test on a random set of pushes over the test
    grid's ranges (``test_random.*``), so that results cannot be tuned to the grid's points.
 5. Each set is also reported per direction sector and force band (:mod:`pushrec.sectors`,
@@ -30,7 +32,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from pushrec import evaluation as ev
-from pushrec import plots, push_strength
+from pushrec import oracle_wide, plots, push_strength
 from pushrec import sectors as sec
 from pushrec.config import OfflineProtocolConfig, to_schema
 from pushrec.learners import margin as margin_mod
@@ -142,6 +144,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     proto = to_schema(cfg.push, OfflineProtocolConfig)
     sectors = sec.sectors_from_config(cfg.evaluate.sectors)  # checked before any trial
     bands = sec.force_bands_from_config(cfg.evaluate.force_bands)
+    wide_sector = oracle_wide.check(cfg, sectors)
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
@@ -172,6 +175,19 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
             if cfg.evaluate.oracle:
                 ts["oracle"] = _oracle(one_step_config(tcfg), proto, ts, store, name)
                 summary.update(oracle_summary(name, ts["oracle"], ts["learned"]))
+                if wide_sector is not None:
+                    summary.update(
+                        oracle_wide.report(
+                            one_step_config(tcfg),
+                            name,
+                            ts["pushes"],
+                            ts["oracle"],
+                            sectors,
+                            wide_sector,
+                            store,
+                            out_dir,
+                        )
+                    )
             summary.update(_sector_report(name, ts, sectors, bands))
             summary.update(_steps_summary(name, ts, int(tcfg.trial.max_steps)))
             if margin is not None:
