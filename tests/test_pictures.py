@@ -331,6 +331,35 @@ def test_pybullet_pictures_carry_the_markers_where_mujoco_draws_them(
     np.testing.assert_allclose(where["pybullet"], where["mujoco"], atol=3.0)
 
 
+def test_pybullet_pictures_show_the_robot_as_it_is_simulated(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    """The physics robot is loaded without its visual shapes (PyBullet's white stand-ins only);
+    a second client poses a visual copy to draw."""
+    sim = simulation(compose_cfg, "pybullet")
+    be = sim.backend
+    c = be.client
+    assert {v[7] for v in c.getVisualShapeData(be.body)} == {(1.0, 1.0, 1.0, 1.0)}
+    r = sim.run(TrialSpec(push=PushSpec(force=250.0, angle_deg=90.0, duration=0.05)))
+    assert r.outcome != "error"
+    camera = {"lookat": np.array([0.0, 0.0, 0.6]), "distance": 2.5, "azimuth": 180.0}
+    image = be.render(width=120, height=160, markers=[], camera={**camera, "elevation": -5.0})
+    pc, body = be._picture[0], be._picture[1]
+    for got, want in zip(
+        pc.getBasePositionAndOrientation(body),
+        c.getBasePositionAndOrientation(be.body),
+        strict=True,
+    ):
+        np.testing.assert_allclose(got, want, atol=1e-12)
+    q = [s[0] for s in c.getJointStates(be.body, be.joints)]
+    q_picture = [s[0] for s in pc.getJointStates(body, be._picture[3])]
+    np.testing.assert_allclose(q_picture, q, atol=1e-12)
+    px = image.reshape(-1, 3).astype(int)
+    for part in ("left", "right", "torso"):
+        want = np.array(rb.RGBA[part][:3]) * 255
+        assert (np.abs(px - want).max(axis=1) < 60).sum() > 20, part  # each part is in sight
+
+
 # --- push strength and the capture bound --------------------------------------------------------
 
 

@@ -40,15 +40,16 @@ def primitives(g: Geom) -> list[tuple[str, tuple[float, float, float]]]:
     raise ValueError(f"geometry kind {g.kind!r} has no URDF form; expected box, sphere, capsule")
 
 
-def to_urdf(desc: RobotDescription) -> str:
+def to_urdf(desc: RobotDescription, *, visuals: bool = True) -> str:
     """Write the robot as a standard URDF, from the same tree as the MJCF.
 
     Every link keeps the MJCF body's frame, mass, CoM and principal inertia; joints keep their
     axes, ranges, damping and torque limits (``effort``). Rotor inertia (armature) has no URDF
-    field; the PyBullet backend reports it.
+    field; the PyBullet backend reports it. ``visuals=False`` leaves out the visual elements
+    and materials (a robot for physics only: nothing of the dynamics changes).
     """
     lines = ['<?xml version="1.0"?>', f'<robot name="{desc.cfg.name}">']
-    for part, rgba in _RGBA.items():
+    for part, rgba in _RGBA.items() if visuals else ():
         lines.append(f'  <material name="{part}"><color rgba="{rgba}"/></material>')
     for lk in desc.links:
         lines.append(f'  <link name="{lk.name}">')
@@ -62,7 +63,8 @@ def to_urdf(desc: RobotDescription) -> str:
         for g in lk.geoms:
             for element, origin in primitives(g):
                 shape = f'<origin xyz="{_f(origin)}" rpy="0 0 0"/><geometry>{element}</geometry>'
-                lines.append(f'    <visual>{shape}<material name="{part}"/></visual>')
+                if visuals:
+                    lines.append(f'    <visual>{shape}<material name="{part}"/></visual>')
                 if g.collide:
                     lines.append(f"    <collision>{shape}</collision>")
         lines.append("  </link>")

@@ -76,8 +76,8 @@ class ModelView:
         }
         self.total_mass = float(m.body_subtreemass[self.torso])
         # The joints' qpos and qvel addresses as slices when contiguous (faster than indices).
-        self._q: slice | np.ndarray = _as_slice(self.qadr)
-        self._qd: slice | np.ndarray = _as_slice(self.vadr)
+        self.q_index: slice | np.ndarray = _as_slice(self.qadr)
+        self.qd_index: slice | np.ndarray = _as_slice(self.vadr)
         self._site = mujoco.mjtObj.mjOBJ_SITE
         self._sides = tuple(self.sole)
         self._soles = tuple(self.sole[side] for side in self._sides)
@@ -91,8 +91,8 @@ class ModelView:
             d.subtree_angmom[b],  # 6: angmom
             d.qpos[0:3],  # 9: base_pos
             d.qvel[0:3],  # 12: base_lin_vel
-            d.qpos[self._q],  # 15: q (12)
-            d.qvel[self._qd],  # 27: qd (12)
+            d.qpos[self.q_index],  # 15: q (12)
+            d.qvel[self.qd_index],  # 27: qd (12)
             d.xmat[b],  # 39: base_rot (9)
             d.site_xpos[s0],  # 48: sole positions and rotations
             d.site_xmat[s0],

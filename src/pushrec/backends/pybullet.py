@@ -36,11 +36,6 @@ from pushrec.mjcf import compile_model
 RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
 
 
-def _quat_wxyz(xyzw: Any) -> np.ndarray:
-    x, y, z, w = xyzw
-    return np.array([w, x, y, z])
-
-
 def _rot(xyzw: Any) -> np.ndarray:
     return np.array(pybullet.getMatrixFromQuaternion(xyzw)).reshape(3, 3)
 
@@ -74,7 +69,10 @@ class PybulletBackend(SimulatorClock):
         self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
         self._urdf = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
-        self._urdf.write_text(urdf.to_urdf(robot))
+        # The physics world has no visual shapes: building them was two thirds of the world's
+        # rebuild at every trial's restore. Pictures come from a second client (render()).
+        self._urdf.write_text(urdf.to_urdf(robot, visuals=False))
+        self._picture: tuple[bullet_client.BulletClient, int, int, list[int]] | None = None
         self._snapshots = 0
         self._build_world()
         self._torso_com = np.asarray(robot.link(rb.TORSO).com, dtype=float)
@@ -189,9 +187,11 @@ class PybulletBackend(SimulatorClock):
         set_torques, step_simulation = c.setJointMotorControlArray, c.stepSimulation
         contact_points = c.getContactPoints
         forces = self.clip(torques).tolist()
-        sums = {side: [0.0, 0.0, 0.0, 0.0] for side in rb.SIDES}  # force, then force × CoP
+        joints, torque_control, plane = self.joints, pybullet.TORQUE_CONTROL, self.plane
+        left, right = self._foot_link["left"], self._foot_link["right"]
+        # The period's sums per foot: force, then force × the step's CoP (plain floats).
+        lf = lx = ly = lz = rf = rx = ry = rz = 0.0
         other = False
-        joints, torque_control = self.joints, pybullet.TORQUE_CONTROL
         for _ in range(n):
             set_torques(body, joints, torque_control, forces=forces)
             if self._push is not None and self.push_active(self.steps):
@@ -204,17 +204,37 @@ class PybulletBackend(SimulatorClock):
                 )
             step_simulation()
             self.steps += 1
-            step, step_other = self._contact_sums(contact_points)
-            other = other or step_other
-            for side, (fn, mx, my, mz) in step.items():
-                acc = sums[side]
-                # Through the step's CoP (force × CoP, not the moment itself): the numbers of
-                # the step-by-step CoP average this backend has always reported.
-                cx, cy, cz = (mx / fn, my / fn, mz / fn) if fn > 1e-9 else (0.0, 0.0, 0.0)
-                acc[0] += fn
-                acc[1] += fn * cx
-                acc[2] += fn * cy
-                acc[3] += fn * cz
+            # This step's sums per foot (as _contact_sums, inlined: this runs every step).
+            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
+            for cp in contact_points(bodyA=body, bodyB=plane):
+                link, fn = cp[3], cp[9]
+                if link == left:
+                    p = cp[6]
+                    a0 += fn
+                    a1 += fn * p[0]
+                    a2 += fn * p[1]
+                    a3 += fn * p[2]
+                elif link == right:
+                    p = cp[6]
+                    b0 += fn
+                    b1 += fn * p[0]
+                    b2 += fn * p[1]
+                    b3 += fn * p[2]
+                else:
+                    other = other or fn > 0.0
+            # Through the step's CoP (force × CoP, not the moment itself): the numbers of the
+            # step-by-step CoP average this backend has always reported.
+            cx, cy, cz = (a1 / a0, a2 / a0, a3 / a0) if a0 > 1e-9 else (0.0, 0.0, 0.0)
+            lf += a0
+            lx += a0 * cx
+            ly += a0 * cy
+            lz += a0 * cz
+            cx, cy, cz = (b1 / b0, b2 / b0, b3 / b0) if b0 > 1e-9 else (0.0, 0.0, 0.0)
+            rf += b0
+            rx += b0 * cx
+            ry += b0 * cy
+            rz += b0 * cz
+        sums = {"left": (lf, lx, ly, lz), "right": (rf, rx, ry, rz)}
         # PyBullet's contacts are impulsive: report the period's mean force (and its CoP), so a
         # landing impulse inside the period is not missed by sampling only its last step.
         self._period_contacts = {
@@ -242,8 +262,9 @@ class PybulletBackend(SimulatorClock):
         )
         js = c.getJointStates(body, self.joints)
         d.qpos[0:3] = origin
-        d.qpos[3:7] = _quat_wxyz(orn)
-        d.qpos[self.view.qadr] = [s[0] for s in js]
+        x, y, z, w_ = orn
+        d.qpos[3:7] = (w_, x, y, z)  # MuJoCo's order
+        d.qpos[self.view.q_index] = [s[0] for s in js]
         d.qvel[0:3] = v_origin
         d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
         d.qvel[6:] = [s[1] for s in js]
@@ -319,7 +340,7 @@ class PybulletBackend(SimulatorClock):
         camera's view and projection matrices (:mod:`pushrec.backends.overlay`), so rendering cannot
         touch the physics. Floor discs are drawn only where the image shows the floor.
         """
-        c = self.client
+        c, plane = self._picture_world()
         # MuJoCo's free camera: it looks along (azimuth, elevation) at ``lookat`` from
         # ``distance`` away, so both backends' pictures are taken from the same place.
         az, el = np.radians(camera["azimuth"]), np.radians(camera["elevation"])
@@ -334,7 +355,7 @@ class PybulletBackend(SimulatorClock):
             width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER
         )
         image = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-        floor = np.asarray(seg).reshape(height, width) == self.plane
+        floor = np.asarray(seg).reshape(height, width) == plane
         return overlay.draw_markers(
             image,
             markers,  # type: ignore[arg-type]
@@ -342,8 +363,38 @@ class PybulletBackend(SimulatorClock):
             floor=floor,
         )
 
+    def _picture_world(self) -> tuple[bullet_client.BulletClient, int]:
+        """A second client with the robot's visual shapes, posed as the simulated robot is now.
+
+        Built at the first picture; it never steps. Returns the client and its floor's id.
+        """
+        if self._picture is None:
+            c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+            path = Path(self._dir.name) / f"{self.desc.cfg.name}-visual.urdf"
+            path.write_text(urdf.to_urdf(self.desc))
+            plane = c.createMultiBody(0.0, c.createCollisionShape(pybullet.GEOM_PLANE))
+            flags = (  # the physics robot's frames: its base frame is the CoM frame in the file
+                pybullet.URDF_USE_INERTIA_FROM_FILE
+                | pybullet.URDF_MAINTAIN_LINK_ORDER
+                | pybullet.URDF_USE_IMPLICIT_CYLINDER
+            )
+            body = c.loadURDF(str(path), [0, 0, 1], [0, 0, 0, 1], flags=flags)
+            by_name = {c.getJointInfo(body, j)[1].decode(): j for j in range(c.getNumJoints(body))}
+            self._picture = (c, body, plane, [by_name[n] for n in rb.joint_names()])
+        c, body, plane, joints = self._picture
+        pos, orn = self.client.getBasePositionAndOrientation(self.body)
+        c.resetBasePositionAndOrientation(body, pos, orn)
+        states = self.client.getJointStates(self.body, self.joints)
+        for j, s in zip(joints, states, strict=True):
+            c.resetJointState(body, j, s[0])
+        return c, plane
+
     def close(self) -> None:
         """Disconnect from PyBullet."""
+        if self._picture is not None:
+            with contextlib.suppress(pybullet.error):
+                self._picture[0].disconnect()
+            self._picture = None
         if getattr(self, "client", None) is not None:
             with contextlib.suppress(pybullet.error):
                 self.client.disconnect()
