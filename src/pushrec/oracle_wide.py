@@ -17,7 +17,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec.capture_regions import counts_line, region_summary, sweep_regions
+from pushrec.capture_regions import region_summary, sweep_regions
 from pushrec.config import ConfigError
 from pushrec.oracle import Oracle
 from pushrec.plots import capture_sheet_figure
@@ -86,7 +86,11 @@ def report(
                 "results": region.results,
                 "lipm_point": region.lipm_point,
                 "decision_com": region.decision_com,
-                "title": f"{p.force:g} N at {p.angle_deg:g}°: {counts_line(rs)}",
+                "title": (
+                    f"{p.force:g} N, {p.angle_deg:g}°: {rs['capture_points']} capture pts "
+                    f"({rs['capture_points_actual']} actual), step err "
+                    f"{rs['step_error_mean']:.2f} m"
+                ),
             }
         )
         for (dx, dy), r in zip(region.offsets, region.results, strict=True):
