@@ -334,12 +334,10 @@ def test_pybullet_pictures_carry_the_markers_where_mujoco_draws_them(
 def test_pybullet_pictures_show_the_robot_as_it_is_simulated(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
-    """The physics robot is loaded without its visual shapes (PyBullet's white stand-ins only);
-    a second client poses a visual copy to draw."""
+    """The physics client has no renderer; a second client poses a visual copy to draw."""
     sim = simulation(compose_cfg, "pybullet")
     be = sim.backend
     c = be.client
-    assert {v[7] for v in c.getVisualShapeData(be.body)} == {(1.0, 1.0, 1.0, 1.0)}
     r = sim.run(TrialSpec(push=PushSpec(force=250.0, angle_deg=90.0, duration=0.05)))
     assert r.outcome != "error"
     camera = {"lookat": np.array([0.0, 0.0, 0.6]), "distance": 2.5, "azimuth": 180.0}

@@ -67,11 +67,15 @@ class PybulletBackend(SimulatorClock):
         self._world = {"gravity": gravity, "iterations": solver_iterations, "erp": erp}
         self._restitution = restitution
         self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        # No renderer in the physics client: without it PyBullet builds no visual shapes, which
+        # were most of the world's rebuild at every trial's restore (the URDF's own, and the
+        # white stand-ins it makes from collision shapes). Pictures come from a second client.
+        renderer = self.client.loadPlugin("tinyRendererPlugin")
+        if renderer >= 0:
+            self.client.unloadPlugin(renderer)
         self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
         self._urdf = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
-        # The physics world has no visual shapes: building them was two thirds of the world's
-        # rebuild at every trial's restore. Pictures come from a second client (render()).
-        self._urdf.write_text(urdf.to_urdf(robot, visuals=False))
+        self._urdf.write_text(urdf.to_urdf(robot, visuals=False))  # physics only (above)
         self._picture: tuple[bullet_client.BulletClient, int, int, list[int]] | None = None
         self._snapshots = 0
         self._build_world()
