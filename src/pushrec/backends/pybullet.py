@@ -257,20 +257,16 @@ class PybulletBackend(SimulatorClock):
         lin, ang = c.getBaseVelocity(body)
         rot = _rot(orn)
         offset = rot @ self._torso_com
-        origin = np.asarray(pos) - offset
-        w = np.asarray(ang)
-        (wx, wy, wz), (ox, oy, oz) = ang, offset.tolist()
-        # v_origin = v_com − ω × offset (np.cross costs ~100 µs here; the same products)
-        v_origin = np.array(lin) - np.array(
-            [wy * oz - wz * oy, wz * ox - wx * oz, wx * oy - wy * ox]
-        )
+        (wx, wy, wz), (ox, oy, oz), (vx, vy, vz) = ang, offset.tolist(), lin
         js = c.getJointStates(body, self.joints)
-        d.qpos[0:3] = origin
+        d.qpos[0:3] = pos
+        d.qpos[0:3] -= offset  # the origin: the CoM frame less the torso CoM's offset
         x, y, z, w_ = orn
         d.qpos[3:7] = (w_, x, y, z)  # MuJoCo's order
         d.qpos[self.view.q_index] = [s[0] for s in js]
-        d.qvel[0:3] = v_origin
-        d.qvel[3:6] = rot.T @ w  # MuJoCo: free-joint angular velocity in the body frame
+        # v_origin = v_com − ω × offset (plain floats: np.cross costs ~100 µs here)
+        d.qvel[0:3] = (vx - (wy * oz - wz * oy), vy - (wz * ox - wx * oz), vz - (wx * oy - wy * ox))
+        d.qvel[3:6] = rot.T @ np.asarray(ang)  # MuJoCo: free-joint angular velocity, body frame
         d.qvel[6:] = [s[1] for s in js]
         # What the view reads, and only that (no collision or constraint solve: the dynamics
         # model never steps): kinematics, CoM frames, mass matrix, velocities, bias forces.
