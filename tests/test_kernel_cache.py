@@ -74,6 +74,16 @@ def test_stale_folders_go_and_a_users_folder_is_kept(
     assert kept.exists()
 
 
+def test_a_read_only_package_caches_in_the_users_cache_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    pkg = _package(tmp_path, 1)
+    monkeypatch.setattr(kernel_cache, "_writable", lambda folder: folder != pkg)
+    assert kernel_cache_dir(pkg) == tmp_path / "cache" / "pushrec" / f"{PREFIX}{kernel_digest(pkg)}"
+
+
 def test_an_edited_kernel_reaches_its_callers_in_other_files(tmp_path: Path) -> None:
     """The failure this module exists for: g (b.py) calls f (a.py); f is edited, b.py is not.
 

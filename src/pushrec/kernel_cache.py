@@ -5,7 +5,8 @@ function it caches, not by a change to the files of the kernels that function ca
 in ``wholebody.py`` that calls one in ``balance.py`` keeps running the old ``balance.py`` code
 after an edit, silently. So the cache lives in a folder named after a digest of every source
 file that defines a kernel: any edit to any kernel starts a fresh cache, and the kernels are
-compiled again once (about 15 s).
+compiled again once (about 15 s). The folder is in the package's ``__pycache__``, or for a
+package installed where it cannot write, in ``$XDG_CACHE_HOME/pushrec`` (``~/.cache``).
 
 :func:`use_kernel_cache` runs when the package is imported (``pushrec/__init__.py``), before
 any kernel is defined. A ``NUMBA_CACHE_DIR`` of the user's is kept as the parent folder.
@@ -39,18 +40,30 @@ def kernel_digest(root: Path = PACKAGE) -> str:
     return h.hexdigest()[:16]
 
 
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK)
+
+
+def _own_base(root: Path) -> Path:
+    """The package's ``__pycache__``, or a per-user folder for a package installed read-only."""
+    if _writable(root):
+        return root / "__pycache__"
+    home = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(home) / "pushrec"
+
+
 def kernel_cache_dir(root: Path = PACKAGE) -> Path:
     """The cache folder for the kernels under ``root`` as they are now."""
     user = os.environ.get("NUMBA_CACHE_DIR")
-    base = Path(user) if user else root / "__pycache__"
+    base = Path(user) if user else _own_base(root)
     return base / f"{PREFIX}{kernel_digest(root)}"
 
 
 def use_kernel_cache(root: Path = PACKAGE) -> Path:
-    """Point numba's cache at :func:`kernel_cache_dir`; drop the package's stale cache folders.
+    """Point numba's cache at :func:`kernel_cache_dir`; drop this package's stale cache folders.
 
-    Only folders in the package's own ``__pycache__`` are removed (never a user's
-    ``NUMBA_CACHE_DIR``), and only other digests' ones.
+    Only other digests' folders in this package's own cache folder are removed, never anything
+    in a user's ``NUMBA_CACHE_DIR``.
     """
     import numba.core.config
 
