@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numba.core.config
@@ -61,11 +62,17 @@ def test_stale_folders_go_and_a_users_folder_is_kept(
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     pkg = _package(tmp_path, 1)
     stale = pkg / "__pycache__" / f"{PREFIX}0123456789abcdef"
-    stale.mkdir(parents=True)
+    (stale / "controllers_0").mkdir(parents=True)
+    then = time.time() - kernel_cache.STALE_AFTER_S - 60.0
+    for p in (stale / "controllers_0", stale):
+        os.utime(p, (then, then))
+    recent = pkg / "__pycache__" / f"{PREFIX}fedcba9876543210"  # a run begun before an edit
+    recent.mkdir()
     path = use_kernel_cache(pkg)
     assert path == pkg / "__pycache__" / f"{PREFIX}{kernel_digest(pkg)}"
     assert str(path) == numba.core.config.CACHE_DIR
     assert not stale.exists()
+    assert recent.exists()
     user = tmp_path / "mine"
     kept = user / f"{PREFIX}0123456789abcdef"
     kept.mkdir(parents=True)

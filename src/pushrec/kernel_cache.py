@@ -17,11 +17,15 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import time
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 KERNEL_MARK = b"@njit"  # how a source file that defines a compiled kernel is recognised
 PREFIX = "numba-"  # cache folders are PREFIX + digest
+# Another digest's folder is removed once untouched this long: a run started before an edit may
+# still be compiling into its own folder (numba does not survive its folder vanishing).
+STALE_AFTER_S = 3600.0
 
 
 def kernel_sources(root: Path = PACKAGE) -> list[Path]:
@@ -63,14 +67,23 @@ def use_kernel_cache(root: Path = PACKAGE) -> Path:
     """Point numba's cache at :func:`kernel_cache_dir`; drop this package's stale cache folders.
 
     Only other digests' folders in this package's own cache folder are removed, never anything
-    in a user's ``NUMBA_CACHE_DIR``.
+    in a user's ``NUMBA_CACHE_DIR``, and only those untouched for ``STALE_AFTER_S``.
     """
     import numba.core.config
 
     path = kernel_cache_dir(root)
     numba.core.config.CACHE_DIR = str(path)
     if not os.environ.get("NUMBA_CACHE_DIR") and path.parent.is_dir():
+        now = time.time()
         for old in path.parent.glob(f"{PREFIX}*"):
-            if old != path:
+            if old != path and now - _last_touched(old) > STALE_AFTER_S:
                 shutil.rmtree(old, ignore_errors=True)
     return path
+
+
+def _last_touched(folder: Path) -> float:
+    """The newest modification time of a cache folder and of what it holds directly, s."""
+    try:
+        return max(p.stat().st_mtime for p in [folder, *folder.iterdir()])
+    except OSError:  # removed meanwhile, by another process
+        return time.time()
