@@ -152,6 +152,25 @@ def test_pybullet_loads_the_capsules_as_cylinder_and_spheres(
         be.close()
 
 
+def test_both_simulators_draw_the_same_pelvis_and_head(desc: rb.RobotDescription) -> None:
+    """Visual only: the physics URDF has no visual element, the MJCF's extras take no contact."""
+    mj = compile_model(desc, timestep=0.001, gravity=9.81)
+    torso = next(
+        lk for lk in ET.fromstring(urdf.to_urdf(desc)).iter("link") if lk.get("name") == "torso"
+    )
+    drawn = {
+        (v.find("geometry")[0].tag, tuple(float(x) for x in v.find("origin").get("xyz").split()))  # type: ignore[index, union-attr]
+        for v in torso.findall("visual")
+    }
+    for name in ("pelvis", "head"):
+        g = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_GEOM, name)
+        assert mj.geom_contype[g] == 0 and mj.geom_conaffinity[g] == 0
+        kind = "box" if mj.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX else "sphere"
+        assert (kind, tuple(round(float(x), 6) for x in mj.geom_pos[g])) in drawn, name
+    assert len(drawn) == 3  # the torso box, the pelvis, the head
+    assert "<visual>" not in urdf.to_urdf(desc, visuals=False)
+
+
 def test_urdf_inertias_as_parsed_by_urdfdom_match_the_mjcf(desc: rb.RobotDescription) -> None:
     import pinocchio as pin
 

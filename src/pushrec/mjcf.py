@@ -180,14 +180,18 @@ def _torso_visuals(
     """A site at the torso CoM, a pelvis block and a head: visual only (no mass, no contact)."""
     default = spec.find_default(rb.TORSO)
     body.add_site(name="torso_com", pos=_v(lk.com), size=[0.01, 0.005, 0.005])
-    pelvis = [_r(cfg.torso_size[0] / 2), _r(cfg.hip_width / 2 + 0.03), 0.06]
-    head_z = _r(lk.com[2] + cfg.torso_size[2] / 2 + 0.1)
-    for name, kind, size, pos in (
-        ("pelvis", mujoco.mjtGeom.mjGEOM_BOX, pelvis, [0, 0, 0.06]),
-        ("head", mujoco.mjtGeom.mjGEOM_SPHERE, [0.09, 0, 0], [0, 0, head_z]),
-    ):
+    kinds = {"box": mujoco.mjtGeom.mjGEOM_BOX, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE}
+    for name, g in rb.torso_visuals(cfg, lk):
+        size = _v(g.size) if g.kind == "box" else [_r(g.size[0]), 0.0, 0.0]
         body.add_geom(
-            default, name=name, type=kind, size=size, pos=pos, contype=0, conaffinity=0, mass=0
+            default,
+            name=name,
+            type=kinds[g.kind],
+            size=size,
+            pos=_v(g.pos),
+            contype=0,
+            conaffinity=0,
+            mass=0,
         )
 
 

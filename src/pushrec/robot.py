@@ -273,6 +273,22 @@ def describe(cfg: RobotConfig) -> RobotDescription:
     return RobotDescription(cfg=cfg, links=[torso, *legs])
 
 
+def torso_visuals(cfg: RobotConfig, torso: Link) -> list[tuple[str, Geom]]:
+    """The pelvis block and the head that both simulators draw on the torso (no mass, no contact).
+
+    Pictures only: the torso's mass, inertia and collision box are the Link's.
+    """
+    pelvis = Geom(
+        "box",
+        (cfg.torso_size[0] / 2, cfg.hip_width / 2 + 0.03, 0.06),
+        (0.0, 0.0, 0.06),
+        collide=False,
+    )
+    head_z = torso.com[2] + cfg.torso_size[2] / 2 + 0.1
+    head = Geom("sphere", (0.09,), (0.0, 0.0, head_z), collide=False)
+    return [("pelvis", pelvis), ("head", head)]
+
+
 def _f(v: tuple[float, ...] | list[float] | np.ndarray) -> str:
     return " ".join(f"{x:.6g}" for x in v)
 

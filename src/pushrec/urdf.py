@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec.robot import _RGBA, Geom, RobotDescription, _f
+from pushrec.robot import _RGBA, TORSO, Geom, RobotDescription, _f, torso_visuals
 
 
 def primitives(g: Geom) -> list[tuple[str, tuple[float, float, float]]]:
@@ -60,7 +60,8 @@ def to_urdf(desc: RobotDescription, *, visuals: bool = True) -> str:
             f"<inertia {inertia}/></inertial>"
         )
         part = lk.side or "torso"
-        for g in lk.geoms:
+        extras = [g for _, g in torso_visuals(desc.cfg, lk)] if lk.name == TORSO else []
+        for g in [*lk.geoms, *(extras if visuals else [])]:
             for element, origin in primitives(g):
                 shape = f'<origin xyz="{_f(origin)}" rpy="0 0 0"/><geometry>{element}</geometry>'
                 if visuals:
