@@ -122,7 +122,6 @@ class PybulletBackend(SimulatorClock):
         }
         link_names[rb.TORSO] = -1
         self._foot_link = {s: link_names[rb.foot_body(s)] for s in rb.SIDES}
-        self._foot_of = {v: k for k, v in self._foot_link.items()}
         for lk in robot.links:
             idx = link_names[lk.name]
             side = lk.side or "torso"
@@ -191,8 +190,8 @@ class PybulletBackend(SimulatorClock):
         set_torques, step_simulation = c.setJointMotorControlArray, c.stepSimulation
         contact_points = c.getContactPoints
         forces = self.clip(torques).tolist()
-        joints, torque_control, plane = self.joints, pybullet.TORQUE_CONTROL, self.plane
-        left, right = self._foot_link["left"], self._foot_link["right"]
+        joints, torque_control = self.joints, pybullet.TORQUE_CONTROL
+        contact_sums = self._contact_sums
         # The period's sums per foot: force, then force × the step's CoP (plain floats).
         lf = lx = ly = lz = rf = rx = ry = rz = 0.0
         other = False
@@ -208,24 +207,8 @@ class PybulletBackend(SimulatorClock):
                 )
             step_simulation()
             self.steps += 1
-            # This step's sums per foot (as _contact_sums, inlined: this runs every step).
-            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
-            for cp in contact_points(bodyA=body, bodyB=plane):
-                link, fn = cp[3], cp[9]
-                if link == left:
-                    p = cp[6]
-                    a0 += fn
-                    a1 += fn * p[0]
-                    a2 += fn * p[1]
-                    a3 += fn * p[2]
-                elif link == right:
-                    p = cp[6]
-                    b0 += fn
-                    b1 += fn * p[0]
-                    b2 += fn * p[1]
-                    b3 += fn * p[2]
-                else:
-                    other = other or fn > 0.0
+            a0, a1, a2, a3, b0, b1, b2, b3, touched = contact_sums(contact_points)
+            other = other or touched
             # Through the step's CoP (force × CoP, not the moment itself): the numbers of the
             # step-by-step CoP average this backend has always reported.
             cx, cy, cz = (a1 / a0, a2 / a0, a3 / a0) if a0 > 1e-9 else (0.0, 0.0, 0.0)
@@ -281,30 +264,38 @@ class PybulletBackend(SimulatorClock):
 
     def _contact_sums(
         self, contact_points: Callable[..., Any] | None = None
-    ) -> tuple[dict[str, list[float]], bool]:
-        """Per foot: total normal force and its moment ``[Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z]``.
+    ) -> tuple[float, float, float, float, float, float, float, float, bool]:
+        """This step's ``Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z``, left foot then right, and other contact.
 
-        Plain floats; ``contact_points``: the client's ``getContactPoints``, if looked up already.
+        The last item: whether anything but the feet touches the floor. Plain floats (this runs
+        every physics step); ``contact_points``: the client's ``getContactPoints``, if looked up
+        already.
         """
-        totals = {s: [0.0, 0.0, 0.0, 0.0] for s in rb.SIDES}
+        left, right = self._foot_link["left"], self._foot_link["right"]
+        a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
         other = False
-        foot_of = self._foot_of
         points = contact_points or self.client.getContactPoints
         for cp in points(bodyA=self.body, bodyB=self.plane):
             link, fn = cp[3], cp[9]
-            side = foot_of.get(link)
-            if side is None:
+            if link == left:
+                p = cp[6]
+                a0 += fn
+                a1 += fn * p[0]
+                a2 += fn * p[1]
+                a3 += fn * p[2]
+            elif link == right:
+                p = cp[6]
+                b0 += fn
+                b1 += fn * p[0]
+                b2 += fn * p[1]
+                b3 += fn * p[2]
+            else:
                 other = other or fn > 0.0
-                continue
-            p, acc = cp[6], totals[side]
-            acc[0] += fn
-            acc[1] += fn * p[0]
-            acc[2] += fn * p[1]
-            acc[3] += fn * p[2]
-        return totals, other
+        return a0, a1, a2, a3, b0, b1, b2, b3, other
 
     def _contacts(self) -> tuple[Contacts, bool]:
-        sums, other = self._contact_sums()
+        a0, a1, a2, a3, b0, b1, b2, b3, other = self._contact_sums()
+        sums = {"left": (a0, a1, a2, a3), "right": (b0, b1, b2, b3)}
         out = {
             s: (fn, np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3))
             for s, (fn, mx, my, mz) in sums.items()
