@@ -148,6 +148,28 @@ def region_summary(region: CaptureRegion) -> dict[str, Any]:
     return out
 
 
+def region_rows(region: CaptureRegion, **lead: float) -> list[dict[str, Any]]:
+    """One table row per offset trial, in the order of ``region.results``.
+
+    ``lead`` (e.g. the push's direction) first, then the offset, outcome, stopping error (J/kg),
+    desired and actual step (world m).
+    """
+    return [
+        {
+            **lead,
+            "dx": dx,
+            "dy": dy,
+            "outcome": r.outcome,
+            "stopping_error": r.stopping_error,
+            "desired_x": r.desired_step[0],
+            "desired_y": r.desired_step[1],
+            "actual_x": r.actual_step[0],
+            "actual_y": r.actual_step[1],
+        }
+        for (dx, dy), r in zip(region.offsets, region.results, strict=True)
+    ]
+
+
 def counts_line(summary: dict[str, Any]) -> str:
     """``17 capture pts (12 at actual steps), step error 0.021 m`` from :func:`region_summary`."""
     err = summary["step_error_mean"]

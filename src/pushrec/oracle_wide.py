@@ -17,7 +17,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec.capture_regions import region_summary, sweep_regions
+from pushrec.capture_regions import region_rows, region_summary, sweep_regions
 from pushrec.config import ConfigError
 from pushrec.oracle import Oracle
 from pushrec.plots import capture_sheet_figure
@@ -93,19 +93,7 @@ def report(
                 ),
             }
         )
-        for (dx, dy), r in zip(region.offsets, region.results, strict=True):
-            rows.append(
-                {
-                    "force": p.force,
-                    "angle_deg": p.angle_deg,
-                    "dx": dx,
-                    "dy": dy,
-                    "outcome": r.outcome,
-                    "stopping_error": r.stopping_error,
-                    "actual_x": r.actual_step[0],
-                    "actual_y": r.actual_step[1],
-                }
-            )
+        rows += region_rows(region, force=p.force, angle_deg=p.angle_deg)
     out[f"{key}.with_capture_point"] = sum(k[2] > 0 for k in per_push)
     out[f"{key}.with_capture_point_actual"] = sum(k[3] > 0 for k in per_push)
     out[f"{key}.capture_points"] = sum(k[2] for k in per_push)

@@ -16,7 +16,7 @@ from typing import Any
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec.capture_regions import counts_line, region_summary, sweep_regions
+from pushrec.capture_regions import counts_line, region_rows, region_summary, sweep_regions
 from pushrec.plots import capture_sheet_figure
 from pushrec.records import PushSpec
 from pushrec.store import open_store
@@ -64,20 +64,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                 "title": f"{a:g}°: {counts_line(rs)}",
             }
         )
-        for (dx, dy), r in zip(region.offsets, region.results, strict=True):
-            rows.append(
-                {
-                    "angle_deg": a,
-                    "dx": dx,
-                    "dy": dy,
-                    "outcome": r.outcome,
-                    "stopping_error": r.stopping_error,
-                    "desired_x": r.desired_step[0],
-                    "desired_y": r.desired_step[1],
-                    "actual_x": r.actual_step[0],
-                    "actual_y": r.actual_step[1],
-                }
-            )
+        rows += region_rows(region, angle_deg=a)
         print(f"{base.force:g} N at {a:>5g}°: {counts_line(rs)}")
     write_summary(out_dir, summary)
     pd.DataFrame(rows).to_csv(out_dir / "grid_sheet.csv", index=False)
