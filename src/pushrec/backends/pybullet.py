@@ -122,6 +122,8 @@ class PybulletBackend(SimulatorClock):
         }
         link_names[rb.TORSO] = -1
         self._foot_link = {s: link_names[rb.foot_body(s)] for s in rb.SIDES}
+        # What the per-step contact query needs, looked up once: robot, floor, left and right foot.
+        self._contact_query = (self.body, plane, self._foot_link["left"], self._foot_link["right"])
         for lk in robot.links:
             idx = link_names[lk.name]
             side = lk.side or "torso"
@@ -271,11 +273,11 @@ class PybulletBackend(SimulatorClock):
         every physics step); ``contact_points``: the client's ``getContactPoints``, if looked up
         already.
         """
-        left, right = self._foot_link["left"], self._foot_link["right"]
+        body, plane, left, right = self._contact_query
         a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = 0.0
         other = False
         points = contact_points or self.client.getContactPoints
-        for cp in points(bodyA=self.body, bodyB=self.plane):
+        for cp in points(bodyA=body, bodyB=plane):
             link, fn = cp[3], cp[9]
             if link == left:
                 p = cp[6]
