@@ -16,6 +16,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pushrec"
 LAYERS: dict[str, int] = {
     "records": 0,
     "kernel_cache": 0,
+    "fmath": 0,
     "robot": 1,
     "urdf": 1,
     "mjcf": 1,

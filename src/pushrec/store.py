@@ -44,6 +44,7 @@ PHYSICS_KEYS = ("backend", "robot", "controller", "trial", "stopped", "measures"
 # kernel_cache.py (where compiled kernels are kept, not what they compute).
 PHYSICS_SOURCES = (
     "records.py",
+    "fmath.py",
     "robot.py",
     "mjcf.py",
     "urdf.py",

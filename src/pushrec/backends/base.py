@@ -37,6 +37,27 @@ class FootState:
         """Whether the floor pushes on this foot at all."""
         return self.normal_force > 0.0
 
+    @classmethod
+    def of(
+        cls,
+        pos: np.ndarray,
+        rot: np.ndarray,
+        lin_vel: np.ndarray,
+        ang_vel: np.ndarray,
+        normal_force: float,
+        cop: np.ndarray,
+    ) -> FootState:
+        """``FootState(...)`` by position, for the backends' state read at every tick.
+
+        The same object, built without the frozen dataclass's ``object.__setattr__`` per field
+        (a third of the time).
+        """
+        self = object.__new__(cls)
+        d = self.__dict__
+        d["pos"], d["rot"], d["lin_vel"], d["ang_vel"] = pos, rot, lin_vel, ang_vel
+        d["normal_force"], d["cop"] = normal_force, cop
+        return self
+
 
 @dataclass(frozen=True)
 class RobotState:
@@ -56,6 +77,34 @@ class RobotState:
     qd: np.ndarray  # (12,) joint velocities, rad/s
     feet: dict[str, FootState]  # "left", "right"
     other_contact: bool  # a body other than the feet touches the floor
+
+    @classmethod
+    def of(
+        cls,
+        time: float,
+        com: np.ndarray,
+        com_vel: np.ndarray,
+        com_acc: np.ndarray,
+        angmom: np.ndarray,
+        angmom_rate: np.ndarray,
+        base_pos: np.ndarray,
+        base_rot: np.ndarray,
+        base_lin_vel: np.ndarray,
+        base_ang_vel: np.ndarray,
+        q: np.ndarray,
+        qd: np.ndarray,
+        feet: dict[str, FootState],
+        other_contact: bool,
+    ) -> RobotState:
+        """``RobotState(...)`` by position, built as :meth:`FootState.of` builds a foot."""
+        self = object.__new__(cls)
+        d = self.__dict__
+        d["time"], d["com"], d["com_vel"], d["com_acc"] = time, com, com_vel, com_acc
+        d["angmom"], d["angmom_rate"] = angmom, angmom_rate
+        d["base_pos"], d["base_rot"] = base_pos, base_rot
+        d["base_lin_vel"], d["base_ang_vel"] = base_lin_vel, base_ang_vel
+        d["q"], d["qd"], d["feet"], d["other_contact"] = q, qd, feet, other_contact
+        return self
 
 
 @dataclass(frozen=True)

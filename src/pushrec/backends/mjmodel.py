@@ -13,6 +13,7 @@ from numba import njit
 
 from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, FootState, RobotState
+from pushrec.fmath import matvec3
 
 Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
 _STATE_SIZE = 87  # floats ModelView.state gathers (see its _gather)
@@ -26,11 +27,12 @@ def _gather(
     inv_dt: float,
     out: np.ndarray,
 ) -> None:
-    """Copy ``parts`` end to end into ``out``, then the rates after them.
+    """Copy ``parts`` end to end into ``out``, then the rates and the base's angular velocity.
 
     The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum (``out[6:9]``),
     ``(now − prev)·inv_dt``, into the six floats after the parts (left as they are when
-    ``inv_dt`` is 0).
+    ``inv_dt`` is 0). Then the base's angular velocity in the world frame, ``R ω_local``
+    (the torso rotation ``out[39:48]`` times ``out[84:87]``).
     """
     k = 0
     for a in parts:
@@ -41,6 +43,7 @@ def _gather(
         for i in range(3):
             out[k + i] = (out[3 + i] - prev_com_vel[i]) * inv_dt
             out[k + 3 + i] = (out[6 + i] - prev_angmom[i]) * inv_dt
+    matvec3(out[39:48].reshape((3, 3)), out[84:87], out[k + 6 : k + 9])
 
 
 def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
@@ -101,9 +104,25 @@ class ModelView:
             self._vel,  # 72
             d.qvel[3:6],  # 84: base angular velocity, torso frame
         )
-        # The soles' Jacobian points (views of site_xpos) and their bodies, by side.
-        self._jac_points = tuple(
-            (s, d.site_xpos[self.sole[s]], self.foot_body[s]) for s in rb.SIDES
+        # What dynamics() fills, once: its buffers and the views of the data it reads.
+        nv = m.nv
+        self._mass = np.empty((nv, nv))
+        self._bias = np.empty(nv)
+        self._jd = np.empty((6, nv))
+        self._jd_rows = (self._jd[0:3], self._jd[3:6], d.qvel)
+        jac = {s: np.empty((6, nv)) for s in rb.SIDES}
+        jdv = {s: np.empty(6) for s in rb.SIDES}
+        self._jac_rows = tuple(
+            (d.site_xpos[self.sole[s]], self.foot_body[s], jac[s][0:3], jac[s][3:6], jdv[s])
+            for s in rb.SIDES
+        )
+        self._qfrc_bias, self._qfrc_passive = d.qfrc_bias, d.qfrc_passive
+        self._dynamics = Dynamics(
+            mass_matrix=self._mass,
+            bias=self._bias,
+            foot_jac=jac,
+            foot_jacdot_v=jdv,
+            total_mass=self.total_mass,
         )
         if any(a.base is None for a in self._gather if a is not self._vel):
             raise RuntimeError("joint addresses are not contiguous: state() needs views")
@@ -124,65 +143,56 @@ class ModelView:
         mujoco.mj_objectVelocity(m, d, self._site, s0, vel[0:6], 0)
         mujoco.mj_objectVelocity(m, d, self._site, s1, vel[6:12], 0)
         # One gather into a fresh buffer; the state's arrays are views of it. Its tail holds
-        # the CoM acceleration and the momentum rate over the last sample (finite differences).
-        buf = np.empty(_STATE_SIZE + 6)
+        # the CoM acceleration and the momentum rate over the last sample (finite differences)
+        # and the base's angular velocity in the world frame.
+        buf = np.empty(_STATE_SIZE + 9)
         prev = self._prev
         if prev is not None and t > prev[0]:
             _gather(self._gather, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
-            self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 :])
+            self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 : _STATE_SIZE + 6])
         else:
             _gather(self._gather, self._vel, self._vel, 0.0, buf)
         com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         self._prev = (t, com_vel, angmom)
-        base_rot = buf[39:48].reshape(3, 3)
-        feet = {}
-        for k, side in enumerate(self._sides):
-            at, v = 48 + 12 * k, 72 + 6 * k
-            fn, cop = contacts[side]
-            pos = buf[at : at + 3]
-            feet[side] = FootState(
-                pos=pos,
-                rot=buf[at + 3 : at + 12].reshape(3, 3),
-                lin_vel=buf[v + 3 : v + 6],
-                ang_vel=buf[v : v + 3],
-                normal_force=fn,
-                cop=cop if fn > 0 else pos,
-            )
-        return RobotState(
-            time=t,
-            com=com,
-            com_vel=com_vel,
-            com_acc=self._acc[0],
-            angmom=angmom,
-            angmom_rate=self._acc[1],
-            base_pos=buf[9:12],
-            base_rot=base_rot,
-            base_lin_vel=buf[12:15],
-            base_ang_vel=base_rot @ buf[84:87],
-            q=buf[15:27],
-            qd=buf[27:39],
-            feet=feet,
-            other_contact=other_contact,
+        (f0, cop0), (f1, cop1) = contacts[self._sides[0]], contacts[self._sides[1]]
+        pos0, pos1 = buf[48:51], buf[60:63]
+        feet = {
+            self._sides[0]: FootState.of(
+                pos0, buf[51:60].reshape(3, 3), buf[75:78], buf[72:75], f0, cop0 if f0 > 0 else pos0
+            ),
+            self._sides[1]: FootState.of(
+                pos1, buf[63:72].reshape(3, 3), buf[81:84], buf[78:81], f1, cop1 if f1 > 0 else pos1
+            ),
+        }
+        return RobotState.of(
+            t,
+            com,
+            com_vel,
+            self._acc[0],
+            angmom,
+            self._acc[1],
+            buf[9:12],
+            buf[39:48].reshape(3, 3),
+            buf[12:15],
+            buf[_STATE_SIZE + 6 :],
+            buf[15:27],
+            buf[27:39],
+            feet,
+            other_contact,
         )
 
     def dynamics(self) -> Dynamics:
-        """Mass matrix, bias forces (minus passive forces) and sole Jacobians."""
+        """Mass matrix, bias forces (minus passive forces) and sole Jacobians.
+
+        The arrays are this view's buffers, refilled at every call: a :class:`Dynamics` holds
+        for the state it was read at, until the next call (the control tick that reads it).
+        """
         m, d = self.model, self.data
-        nv = m.nv
-        mass = np.empty((nv, nv))  # mj_fullM, mj_jac and mj_jacDot write every entry
-        mujoco.mj_fullM(m, d, mass)
-        jac: dict[str, np.ndarray] = {}
-        jdv: dict[str, np.ndarray] = {}
-        jd = np.empty((6, nv))
-        for s, point, body in self._jac_points:
-            j = np.empty((6, nv))
-            mujoco.mj_jac(m, d, j[0:3], j[3:6], point, body)
-            mujoco.mj_jacDot(m, d, jd[0:3], jd[3:6], point, body)
-            jac[s], jdv[s] = j, jd @ d.qvel
-        return Dynamics(
-            mass_matrix=mass,
-            bias=d.qfrc_bias - d.qfrc_passive,
-            foot_jac=jac,
-            foot_jacdot_v=jdv,
-            total_mass=self.total_mass,
-        )
+        mujoco.mj_fullM(m, d, self._mass)  # mj_fullM, mj_jac and mj_jacDot write every entry
+        jd_lin, jd_ang, qvel = self._jd_rows
+        for point, body, lin, ang, jdv in self._jac_rows:
+            mujoco.mj_jac(m, d, lin, ang, point, body)
+            mujoco.mj_jacDot(m, d, jd_lin, jd_ang, point, body)
+            np.matmul(self._jd, qvel, out=jdv)
+        np.subtract(self._qfrc_bias, self._qfrc_passive, out=self._bias)
+        return self._dynamics
