@@ -7,6 +7,7 @@ stance, Stopped State, falls) live with the end rules in :mod:`pushrec.outcome`.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -20,13 +21,16 @@ def capture_point(
     com_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float
 ) -> np.ndarray:
     """LIPM (instantaneous) capture point ``x + ẋ·sqrt(l/g)``, same frame as the inputs, m."""
-    return np.asarray(com_xy, dtype=float) + np.asarray(com_vel_xy, dtype=float) * np.sqrt(
+    return np.asarray(com_xy, dtype=float) + np.asarray(com_vel_xy, dtype=float) * math.sqrt(
         height / gravity
     )
 
 
 def stopping_energy(
-    com_rel_xy: np.ndarray, com_vel_xy: np.ndarray, height: float, gravity: float
+    com_rel_xy: np.ndarray | Sequence[float],
+    com_vel_xy: np.ndarray | Sequence[float],
+    height: float,
+    gravity: float,
 ) -> float:
     """Residual stopping "energy" of Eq. 1, J/kg: ``½|ẋ|² + ½ (g/l)|x|²``.
 
@@ -36,6 +40,6 @@ def stopping_energy(
         height: l, the average CoM height, m.
         gravity: g, m/s².
     """
-    x0, x1 = (float(c) for c in com_rel_xy)
-    v0, v1 = (float(c) for c in com_vel_xy)
+    x0, x1 = float(com_rel_xy[0]), float(com_rel_xy[1])
+    v0, v1 = float(com_vel_xy[0]), float(com_vel_xy[1])
     return 0.5 * (v0 * v0 + v1 * v1) + 0.5 * (gravity / height) * (x0 * x0 + x1 * x1)

@@ -54,9 +54,9 @@ class TopOfStance:
 
     def update(self, state: RobotState, support: str) -> float:
         """Add one sample; returns its energy."""
-        ankle = state.feet[support].pos
+        (cx, cy, _), (ax, ay, _) = state.com.tolist(), state.feet[support].pos.tolist()
         e = lipm.stopping_energy(
-            state.com[:2] - ankle[:2], state.com_vel[:2], self.height, self.gravity
+            (cx - ax, cy - ay), state.com_vel.tolist(), self.height, self.gravity
         )
         if e < self.error:
             self.error, self.state = e, state
@@ -141,11 +141,12 @@ class EndRules:
         self._stances = 0  # stopping stances begun
 
     def _blown_up(self, s: RobotState, warnings: dict[str, int] | None) -> None:
-        if not all(map(math.isfinite, s.com.tolist() + s.com_vel.tolist())):
+        vel = s.com_vel.tolist()
+        if not all(map(math.isfinite, s.com.tolist() + vel)):
             raise NumericalFailure(f"non-finite state at t = {s.time:.3f} s")
         if warnings is not None:
             raise NumericalFailure(f"simulator instability: {warnings}")
-        speed = _norm(s.com_vel)
+        speed = math.hypot(*vel)
         if speed > self.trial.max_com_speed:
             raise NumericalFailure(
                 f"numerically unstable: CoM speed {speed:.2f} m/s exceeds "

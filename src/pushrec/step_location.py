@@ -14,6 +14,8 @@ image of its decision state and mirrors the offset back
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec import lipm
@@ -91,14 +93,14 @@ class StepLocationCalculator:
         xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.gravity)
         if self.predict == "touchdown":
             w = lipm.omega(height, self.gravity)
-            xi = cop + (xi - cop) * np.exp(w * max(time_to_touchdown, 0.0))
+            xi = cop + (xi - cop) * math.exp(w * max(time_to_touchdown, 0.0))
         rot = foot.rot
         return DecisionState(
             time=state.time,
             com=state.com.copy(),
             com_vel=state.com_vel.copy(),
             support_pos=foot.pos.copy(),
-            support_yaw=float(np.arctan2(rot[1, 0], rot[0, 0])),
+            support_yaw=math.atan2(rot[1, 0], rot[0, 0]),
             cop=np.asarray(cop, dtype=float).copy(),
             time_to_touchdown=time_to_touchdown,
             lipm_point=xi,

@@ -14,6 +14,7 @@ support CoP steers the capture point to ``crossing_landing`` and the torso turns
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -168,26 +169,30 @@ class SteppingControlSystem:
         """β that sends the LIPM capture point to ``step_distance`` from the support sole.
 
         With ``p = c + β(ξ − c)``: ``ξ(t_td) − c = (ξ − c)(β + (1 − β) e^{ωτ})`` at touchdown.
+        (Plain floats: this runs at every query.)
         """
-        st = self.cfg.stepping
+        st, g = self.cfg.stepping, self.cfg.gravity
         lo, hi = st.swing_cop_gain_range
-        foot = state.feet[self.support]
-        height = max(float(state.com[2] - foot.pos[2]), 0.1)
-        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
-        r = float(np.linalg.norm(xi - foot.pos[:2]))
-        growth = float(np.exp(lipm.omega(height, self.cfg.gravity) * max(ttd, 0.0)))
+        (cx, cy, cz), (vx, vy, _) = state.com.tolist(), state.com_vel.tolist()
+        fx, fy, fz = state.feet[self.support].pos.tolist()
+        height = max(cz - fz, 0.1)
+        k = math.sqrt(height / g)  # ξ = c + ċ·k (lipm.capture_point)
+        dx, dy = cx + vx * k - fx, cy + vy * k - fy
+        r = math.sqrt(dx * dx + dy * dy)
+        growth = math.exp(lipm.omega(height, g) * max(ttd, 0.0))
         if growth - 1.0 < 1e-3 or r < 1e-4:
             return hi
-        return float(np.clip((growth - st.step_distance / r) / (growth - 1.0), lo, hi))
+        return min(max((growth - st.step_distance / r) / (growth - 1.0), lo), hi)
 
     def _com_lead(self, state: RobotState, ttd: float) -> np.ndarray:
         """LIPM prediction of the horizontal CoM displacement until touchdown, m."""
-        foot = state.feet[self.support]
-        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        (cx, cy, cz), (vx, vy, _) = state.com.tolist(), state.com_vel.tolist()
+        height = max(cz - float(state.feet[self.support].pos[2]), 0.1)
         w = lipm.omega(height, self.cfg.gravity)
         tau = max(ttd, 0.0)
-        rel = state.com[:2] - self.cop
-        return rel * (np.cosh(w * tau) - 1.0) + state.com_vel[:2] / w * np.sinh(w * tau)
+        grow, swing = math.cosh(w * tau) - 1.0, math.sinh(w * tau)
+        px, py = self.cop.tolist()
+        return np.array([(cx - px) * grow + vx / w * swing, (cy - py) * grow + vy / w * swing])
 
     def _cop(self, state: RobotState, gain: float) -> np.ndarray:
         support = state.feet[self.support]
