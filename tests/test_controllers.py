@@ -20,7 +20,13 @@ from pushrec.controllers.kinematics import (
     rotvec,
 )
 from pushrec.controllers.stopping import StoppingControlSystem
-from pushrec.controllers.swing import Quintic, SwingTrajectory
+from pushrec.controllers.swing import (
+    Path,
+    Quintic,
+    SwingTrajectory,
+    _first_clear,
+    _linspace_at,
+)
 from pushrec.controllers.wholebody import flight_torques, single_support, support_torques
 from pushrec.trial import Simulation
 
@@ -77,6 +83,31 @@ def test_compiled_quintic_values_are_the_python_ones() -> None:
     for t in (0.1, 0.2, 0.3137, 0.45, 0.7):
         q.values_into(t, out)
         assert out.tolist() == [list(v) for v in q.values(t)]
+
+
+def test_compiled_sampling_is_numpys_linspace_and_positions() -> None:
+    """The swing's first-contact and shin-clear times: the samples NumPy's code took."""
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        start = float(rng.uniform(-1.0, 1.0))
+        stop = start + float(rng.choice([0.0, 1e-300, rng.uniform(0.0, 0.5)]))
+        num = int(rng.integers(2, 300))
+        ts = np.linspace(start, stop, num)
+        assert [_linspace_at(start, stop, num, i) for i in range(num)] == ts.tolist()
+        # A path of three pieces; the first sample at or below the floor, as numpy finds it.
+        t0 = start + np.sort(rng.uniform(-0.1, 0.5, 3))
+        t1 = np.append(t0[1:], t0[-1] + 0.2)
+        rows = rng.normal(size=(3, 6)) * [0.05, 0.5, 1.0, 5.0, 10.0, 20.0]
+        path = Path(start, np.zeros(1), [])
+        path.pieces = [Quintic(a, b, [tuple(r)]) for a, b, r in zip(t0, t1, rows, strict=True)]
+        z = path.positions(ts)
+        want = float(ts[np.argmax(z <= 0.0)]) if np.any(z <= 0.0) else float(ts[-1])
+        assert path.first_on_floor(start, stop, num) == want
+        x = path.pieces[0].positions(ts)[:, 0]
+        clear = np.abs(x - 0.01) >= 0.05
+        want = float(ts[np.argmax(clear)]) if clear.any() else stop
+        got = _first_clear(rows[0], float(t0[0]), float(t1[0]), start, stop, num, 0.01, 0.05)
+        assert got == want
 
 
 def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None:

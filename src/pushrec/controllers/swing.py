@@ -120,6 +120,62 @@ def _quintic_values(c: np.ndarray, t0: float, t1: float, t: float, out: np.ndarr
             out[2, j] = 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5))
 
 
+@njit(cache=True)
+def _linspace_at(start: float, stop: float, num: int, i: int) -> float:
+    """Sample ``i`` of ``numpy.linspace(start, stop, num)``, rounded as NumPy does."""
+    if i == num - 1:
+        return stop
+    delta = stop - start
+    div = num - 1
+    step = delta / div
+    if step == 0.0:
+        return float(i) / div * delta + start
+    return float(i) * step + start
+
+
+@njit(cache=True)
+def _position(c: np.ndarray, t0: float, t1: float, t: float) -> float:
+    """The position of one coordinate's quintic ``c`` (6,) at time t (:meth:`Quintic.positions`)."""
+    s = min(max(t - t0, 0.0), t1 - t0)
+    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+
+
+@njit(cache=True)
+def _first_on_floor(
+    c: np.ndarray, t0: np.ndarray, t1: np.ndarray, start: float, stop: float, num: int
+) -> float:
+    """The first of ``numpy.linspace(start, stop, num)`` at which a path is at or below 0.
+
+    The path's pieces: coefficients ``c`` (k, 6) over windows ``[t0, t1)``, each time on the
+    first piece that ends after it (the last from its end on). ``stop`` if it never gets there.
+    """
+    k = c.shape[0]
+    for i in range(num):
+        t = _linspace_at(start, stop, num, i)
+        j = 0
+        while j < k - 1 and not t < t1[j]:
+            j += 1
+        if _position(c[j], t0[j], t1[j], t) <= 0.0:
+            return t
+    return stop
+
+
+@njit(cache=True)
+def _first_clear(
+    c: np.ndarray, t0: float, t1: float, start: float, stop: float, num: int, centre: float,
+    distance: float,
+) -> float:  # fmt: skip
+    """The first of ``numpy.linspace(start, stop, num)`` at which ``|x − centre| ≥ distance``.
+
+    ``x``: the quintic ``c`` (6,) over ``[t0, t1]``. ``stop`` if never.
+    """
+    for i in range(num):
+        t = _linspace_at(start, stop, num, i)
+        if abs(_position(c, t0, t1, t) - centre) >= distance:
+            return t
+    return stop
+
+
 class Path:
     """One coordinate's path: quintic moves to goals in fixed time windows, holding between.
 
@@ -176,6 +232,21 @@ class Path:
             mask = which == k
             out[mask] = self.pieces[k].positions(ts[mask])[:, 0]
         return out
+
+    def first_on_floor(self, start: float, stop: float, num: int) -> float:
+        """The first of ``numpy.linspace(start, stop, num)`` at which the path is at or below 0.
+
+        ``stop`` if it never gets there (the same answer as sampling :meth:`positions`).
+        """
+        rows = [q._rows[0] for q in self.pieces]
+        return _first_on_floor(
+            np.array(rows),
+            np.array([q.t0 for q in self.pieces]),
+            np.array([q.t1 for q in self.pieces]),
+            float(start),
+            float(stop),
+            num,
+        )
 
     def values(self, t: float) -> tuple[list[float], list[float], list[float]]:
         """Position, velocity and acceleration (each a one-element list) at time t."""
@@ -267,9 +338,8 @@ class SwingTrajectory:
             peak = max(float(start[2]), 0.0) + clearance
             z_moves = [(t0, t_peak, peak), (t_peak, t0 + duration, -depth)]
         self._z = Path(t0, start[2:3], z_moves)
-        ts = np.linspace(z_moves[-1][0], z_moves[-1][1], 200)
-        z = self._z.positions(ts)
-        self.contact_time = float(ts[np.argmax(z <= 0.0)]) if np.any(z <= 0.0) else ts[-1]
+        # When the path crosses the floor, to 1/200 of its descent.
+        self.contact_time = self._z.first_on_floor(z_moves[-1][0], z_moves[-1][1], 200)
         zero = np.zeros(1)
         self._x = Quintic.plan(t0, self.t_travel, start[:1], zero, zero, start[:1])
         self._y = Quintic.plan(t0, self.t_travel, start[1:2], zero, zero, start[1:2])
@@ -394,10 +464,10 @@ class SwingTrajectory:
             # sideways motion once the x path is clear of the support shin.
             t_x = t + self.tandem_x_fraction * (self.t_travel - t)
             self._x = Quintic.plan(t, t_x, x, vx, ax, [tx])
-            ts = np.linspace(t, t_x, 50)
-            xs = self._x.positions(ts)[:, 0]
-            clear = np.abs(xs - self.keep_centre[0]) >= self.crossing_distance
-            t_side = float(ts[np.argmax(clear)]) if clear.any() else t_x
+            t_side = _first_clear(
+                np.array(self._x._rows[0]), self._x.t0, self._x.t1, t, t_x, 50,
+                self._centre[0], self.crossing_distance,
+            )  # fmt: skip
         else:
             self._x = Quintic.plan(t, self.t_travel, x, vx, ax, [tx])
         if t_side > t:
