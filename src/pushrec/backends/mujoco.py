@@ -63,6 +63,18 @@ def _foot_contacts(
     return other
 
 
+@njit(cache=True)
+def _clip_into(x: np.ndarray, lo: np.ndarray, hi: np.ndarray, out: np.ndarray) -> None:
+    """``out = min(max(x, lo), hi)`` elementwise (a NaN stays NaN, as with NumPy's)."""
+    for i in range(x.shape[0]):
+        v = x[i]
+        if v < lo[i]:
+            v = lo[i]
+        elif v > hi[i]:
+            v = hi[i]
+        out[i] = v
+
+
 class MujocoBackend(SimulatorClock):
     """One MuJoCo simulation of the robot.
 
@@ -125,6 +137,7 @@ class MujocoBackend(SimulatorClock):
         self._xfrc = self.data.xfrc_applied[self._torso]  # a view: the torso's applied wrench
         self._pushing = False
         self._neg_limits = -self._limits
+        self._ctrl = self.data.ctrl  # a view: the actuators' inputs
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
         self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
         self._other_contact = False
@@ -206,7 +219,7 @@ class MujocoBackend(SimulatorClock):
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
         m, d = self.model, self.data
-        np.minimum(np.maximum(torques, self._neg_limits), self._limits, out=d.ctrl)  # clipped
+        _clip_into(torques, self._neg_limits, self._limits, self._ctrl)  # clipped
         remaining = n
         while remaining > 0:
             k = self.steps
