@@ -91,7 +91,7 @@ def test_compiled_sampling_is_numpys_linspace_and_positions() -> None:
     for _ in range(300):
         start = float(rng.uniform(-1.0, 1.0))
         stop = start + float(rng.choice([0.0, 1e-300, rng.uniform(0.0, 0.5)]))
-        num = int(rng.integers(2, 300))
+        num = int(rng.integers(1, 300))
         ts = np.linspace(start, stop, num)
         assert [_linspace_at(start, stop, num, i) for i in range(num)] == ts.tolist()
         # A path of three pieces; the first sample at or below the floor, as numpy finds it.
@@ -105,7 +105,7 @@ def test_compiled_sampling_is_numpys_linspace_and_positions() -> None:
         assert path.first_on_floor(start, stop, num) == want
         x = path.pieces[0].positions(ts)[:, 0]
         clear = np.abs(x - 0.01) >= 0.05
-        want = float(ts[np.argmax(clear)]) if clear.any() else stop
+        want = float(ts[np.argmax(clear)]) if clear.any() else float(ts[-1])
         got = _first_clear(rows[0], float(t0[0]), float(t1[0]), start, stop, num, 0.01, 0.05)
         assert got == want
 

@@ -123,6 +123,8 @@ def _quintic_values(c: np.ndarray, t0: float, t1: float, t: float, out: np.ndarr
 @njit(cache=True)
 def _linspace_at(start: float, stop: float, num: int, i: int) -> float:
     """Sample ``i`` of ``numpy.linspace(start, stop, num)``, rounded as NumPy does."""
+    if num == 1:
+        return start
     if i == num - 1:
         return stop
     delta = stop - start
@@ -147,7 +149,8 @@ def _first_on_floor(
     """The first of ``numpy.linspace(start, stop, num)`` at which a path is at or below 0.
 
     The path's pieces: coefficients ``c`` (k, 6) over windows ``[t0, t1)``, each time on the
-    first piece that ends after it (the last from its end on). ``stop`` if it never gets there.
+    first piece that ends after it (the last from its end on). The last sample if it never
+    gets there.
     """
     k = c.shape[0]
     for i in range(num):
@@ -157,7 +160,7 @@ def _first_on_floor(
             j += 1
         if _position(c[j], t0[j], t1[j], t) <= 0.0:
             return t
-    return stop
+    return _linspace_at(start, stop, num, num - 1)
 
 
 @njit(cache=True)
@@ -167,13 +170,13 @@ def _first_clear(
 ) -> float:  # fmt: skip
     """The first of ``numpy.linspace(start, stop, num)`` at which ``|x − centre| ≥ distance``.
 
-    ``x``: the quintic ``c`` (6,) over ``[t0, t1]``. ``stop`` if never.
+    ``x``: the quintic ``c`` (6,) over ``[t0, t1]``. The last sample if never.
     """
     for i in range(num):
         t = _linspace_at(start, stop, num, i)
         if abs(_position(c, t0, t1, t) - centre) >= distance:
             return t
-    return stop
+    return _linspace_at(start, stop, num, num - 1)
 
 
 class Path:
@@ -236,7 +239,7 @@ class Path:
     def first_on_floor(self, start: float, stop: float, num: int) -> float:
         """The first of ``numpy.linspace(start, stop, num)`` at which the path is at or below 0.
 
-        ``stop`` if it never gets there (the same answer as sampling :meth:`positions`).
+        The last sample if it never gets there (the same answer as sampling :meth:`positions`).
         """
         rows = [q._rows[0] for q in self.pieces]
         return _first_on_floor(
