@@ -88,9 +88,11 @@ def test_compiled_quintic_values_are_the_python_ones() -> None:
 def test_compiled_sampling_is_numpys_linspace_and_positions() -> None:
     """The swing's first-contact and shin-clear times: the samples NumPy's code took."""
     rng = np.random.default_rng(4)
-    for _ in range(300):
+    for k in range(300):
         start = float(rng.uniform(-1.0, 1.0))
-        stop = start + float(rng.choice([0.0, 1e-300, rng.uniform(0.0, 0.5)]))
+        stop = start + float(rng.choice([0.0, rng.uniform(0.0, 0.5)]))
+        if k % 10 == 0:  # a subnormal span: its step underflows to 0 (NumPy's special case)
+            start, stop = 0.0, 5e-324 * int(rng.integers(1, 50))
         num = int(rng.integers(1, 300))
         ts = np.linspace(start, stop, num)
         assert [_linspace_at(start, stop, num, i) for i in range(num)] == ts.tolist()
