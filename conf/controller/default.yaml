@@ -82,3 +82,11 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
   next_step:             # trial.max_steps > 1: when the stance gives up and steps again
     margin: 0.06         # m: the LIPM capture point this far beyond the sole's CoP range
     after: 0.08          # s after touchdown (the impact's transient passes first)
+    # The stance after a follow-up step: single (the trailing foot lifted, as after the first
+    # step) | double (both feet stay down: "had the robot simply put its trailing foot down
+    # next to the new Support Foot, the robot likely would have recovered", paper §VI). Pure
+    # LIPM with 3 steps: 116 | 117 of the 180 test pushes (README, "Recovery in more than one step")
+    stance: single
+    double:
+      _target_: pushrec.controllers.double_stance.DoubleSupportStance
+      cop_gain: 2.0      # β about the midpoint of the two sole centres

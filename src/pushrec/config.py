@@ -162,11 +162,21 @@ class SteppingConfig:
 
 
 @dataclass
+class DoubleStanceConfig:
+    """The stopping stance on both feet after a follow-up step (``next_step.stance=double``)."""
+
+    _target_: str = MISSING  # the class (pushrec.controllers.double_stance.DoubleSupportStance)
+    cop_gain: float = MISSING  # β of p = c + β(ξ − c), c the midpoint of the sole centres
+
+
+@dataclass
 class NextStepConfig:
     """When a stopping stance gives up and steps again (``trial.max_steps`` > 1 only)."""
 
     margin: float = MISSING  # m: the LIPM capture point this far outside the sole's CoP range
     after: float = MISSING  # s after touchdown before the rule may fire (impact transient)
+    stance: str = MISSING  # the stance after a follow-up step: single | double
+    double: DoubleStanceConfig = field(default_factory=DoubleStanceConfig)
 
 
 @dataclass
@@ -590,6 +600,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         )
     ),
     ("trial.max_steps", lambda x: isinstance(x, int) and x >= 1, "a whole number of steps >= 1"),
+    (
+        "controller.stopping.next_step.stance",
+        lambda x: x in ("single", "double"),
+        "'single' (the trailing foot lifted, as after the first step) or 'double' (both feet down)",
+    ),
     ("push.test.random.count", lambda x: x >= 1, "a whole number of pushes >= 1"),
     ("grid_sheet.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),

@@ -66,8 +66,9 @@ class TopOfStance:
 class StoppedStateMonitor:
     """Stopped State detector (paper §II).
 
-    All four quantities under their thresholds, only the support foot on the floor, held for
-    ``dwell`` seconds (a transient pass at top of stance is not a stop).
+    All four quantities under their thresholds, only the support foot on the floor (or, in a
+    stance on both feet, the support foot and no other body), held for ``dwell`` seconds (a
+    transient pass at top of stance is not a stop).
     """
 
     def __init__(self, thresholds: StoppedConfig) -> None:
@@ -75,21 +76,23 @@ class StoppedStateMonitor:
         self.since: float | None = None
 
     @staticmethod
-    def instantaneous(state: RobotState, support: str, th: StoppedConfig) -> bool:
-        """Whether the state is under every threshold right now."""
+    def instantaneous(
+        state: RobotState, support: str, th: StoppedConfig, double: bool = False
+    ) -> bool:
+        """Whether the state is under every threshold right now (``double``: on both feet)."""
         return (
             _norm(state.com_vel) < th.com_speed
             and _norm(state.angmom) < th.angular_momentum
             and _norm(state.com_acc) < th.com_acceleration
             and _norm(state.angmom_rate) < th.angular_momentum_rate
             and state.feet[support].in_contact
-            and not state.feet[other_side(support)].in_contact
+            and (double or not state.feet[other_side(support)].in_contact)
             and not state.other_contact
         )
 
-    def update(self, state: RobotState, support: str) -> bool:
+    def update(self, state: RobotState, support: str, double: bool = False) -> bool:
         """Add one sample; True once the conditions have held for the dwell."""
-        if self.instantaneous(state, support, self.th):
+        if self.instantaneous(state, support, self.th, double):
             if self.since is None:
                 self.since = state.time
             return state.time - self.since >= self.th.dwell - 1e-9
@@ -139,6 +142,7 @@ class EndRules:
         self._stance_start: float | None = None
         self._lifted = False
         self._stances = 0  # stopping stances begun
+        self._double = False  # the current stance is on both feet (Phase.DOUBLE seen)
 
     def _blown_up(self, s: RobotState, warnings: dict[str, int] | None) -> None:
         vel = s.com_vel.tolist()
@@ -183,12 +187,19 @@ class EndRules:
             self._lifted = self._lifted or self._lifts_off(prev, support)
         if self._stances == 1:
             self.top.update(s, support)
+        # A stance on both feet keeps the trailing foot down by design: no second step.
+        self._double = self._double or phase is Phase.DOUBLE
         second = self.trial.second_step
         trailing = s.feet[other_side(support)]
         late = s.time - self._stance_start > second.liftoff_timeout
-        if final and trailing.normal_force > second.force and (self._lifted or late):
+        if (
+            final
+            and not self._double
+            and trailing.normal_force > second.force
+            and (self._lifted or late)
+        ):
             return "stepped"
-        if self.monitor.update(s, support):
+        if self.monitor.update(s, support, self._double):
             return "stopped"
         return None
 
@@ -218,12 +229,13 @@ class EndRules:
         try:
             if self._fallen(s):
                 return "fell"
-            if phase in (Phase.STANCE, Phase.BRACE):
+            if phase in (Phase.STANCE, Phase.DOUBLE, Phase.BRACE):
                 if out := self._stance(s, phase, support, final):
                     return out
             elif self._stance_start is not None:
                 # A follow-up step: the stance is over; the next touchdown opens a new one.
                 self._stance_start, self._lifted, self.monitor.since = None, False, None
+                self._double = False
             if s.time >= self.t_end - 1e-9:
                 never_stepped = phase is Phase.BALANCE and self._stances == 0
                 still = StoppedStateMonitor.instantaneous(s, support, self.stopped)

@@ -18,7 +18,7 @@ from pushrec.backends.base import RobotState
 from pushrec.outcome import TopOfStance
 from pushrec.records import Phase, StepQuery, TrialResult
 
-STANCE_PHASES = (Phase.STANCE, Phase.BRACE)
+STANCE_PHASES = (Phase.STANCE, Phase.DOUBLE, Phase.BRACE)
 
 
 class ControlReport(Protocol):

@@ -4,6 +4,9 @@ With ``max_steps`` > 1 the sequence may go on: when the stopping stance reports 
 stop the robot (:meth:`~pushrec.controllers.stopping.StoppingControlSystem.needs_step`), a new
 π_step swings the trailing foot from where it is (its decision event at once, the calculator
 queried again from the new support foot), then a new π_stop, up to ``max_steps`` capture steps.
+The stance after a follow-up step is π_stop again (``controller.stopping.next_step.stance=single``,
+the trailing foot lifted) or the stance on both feet of
+:mod:`~pushrec.controllers.double_stance` (``double``: the trailing foot stays down).
 
 Both classes come from config (``controller.stepping._target_``, ``controller.stopping._target_``),
 so a new stepping or stopping controller is one module plus one YAML file. What the trial
@@ -122,7 +125,11 @@ class CaptureStep:
             if not self.stepping.touched_down:
                 return tau
             self.steps += 1
-            self.stopping = get_class(self.cfg.stopping._target_)(
+            nxt = self.cfg.stopping.next_step
+            double = self.steps > 1 and nxt.stance == "double"
+            self.stopping = get_class(
+                nxt.double._target_ if double else self.cfg.stopping._target_
+            )(
                 self.cfg,
                 self.kin,
                 support=self.stepping.free,

@@ -101,6 +101,49 @@ def support_torques(
 
 
 @njit(cache=True)
+def _least_squares(a: np.ndarray, b: np.ndarray, reg2: float, y: np.ndarray) -> bool:
+    """``(AᵀA + reg2·I) y = Aᵀb`` by Cholesky into ``y``; False if not positive definite."""
+    rows, n = a.shape
+    # Normal equations and their Cholesky factor (lower triangle, in place).
+    g = np.empty((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(rows):
+                acc += a[k, i] * a[k, j]
+            g[i, j] = acc
+        g[i, i] += reg2
+        acc = 0.0
+        for k in range(rows):
+            acc += a[k, i] * b[k]
+        y[i] = acc
+    for j in range(n):
+        d = g[j, j]
+        for k in range(j):
+            d -= g[j, k] * g[j, k]
+        if not d > 0.0:
+            return False
+        d = np.sqrt(d)
+        g[j, j] = d
+        for i in range(j + 1, n):
+            acc = g[i, j]
+            for k in range(j):
+                acc -= g[i, k] * g[j, k]
+            g[i, j] = acc / d
+    for i in range(n):  # forward, then back substitution
+        acc = y[i]
+        for k in range(i):
+            acc -= g[i, k] * y[k]
+        y[i] = acc / g[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = y[i]
+        for k in range(i + 1, n):
+            acc -= g[k, i] * y[k]
+        y[i] = acc / g[i, i]
+    return True
+
+
+@njit(cache=True)
 def _support_torques(
     m: np.ndarray,
     bias: np.ndarray,
@@ -160,43 +203,9 @@ def _support_torques(
             b[12 + i] = task[i] - jf_dv[i]
             for j in range(n):
                 a[12 + i, j] = jf[i, j]
-    # Normal equations and their Cholesky factor (lower triangle, in place).
-    g = np.empty((n, n))
     y = np.empty(n)
-    for i in range(n):
-        for j in range(i + 1):
-            acc = 0.0
-            for k in range(rows):
-                acc += a[k, i] * a[k, j]
-            g[i, j] = acc
-        g[i, i] += reg2
-        acc = 0.0
-        for k in range(rows):
-            acc += a[k, i] * b[k]
-        y[i] = acc
-    for j in range(n):
-        d = g[j, j]
-        for k in range(j):
-            d -= g[j, k] * g[j, k]
-        if not d > 0.0:
-            return False
-        d = np.sqrt(d)
-        g[j, j] = d
-        for i in range(j + 1, n):
-            acc = g[i, j]
-            for k in range(j):
-                acc -= g[i, k] * g[j, k]
-            g[i, j] = acc / d
-    for i in range(n):  # forward, then back substitution
-        acc = y[i]
-        for k in range(i):
-            acc -= g[i, k] * y[k]
-        y[i] = acc / g[i, i]
-    for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for k in range(i + 1, n):
-            acc -= g[k, i] * y[k]
-        y[i] = acc / g[i, i]
+    if not _least_squares(a, b, reg2, y):
+        return False
     vdot = np.empty(nv)
     if joint_space:
         for k in range(N_BASE):
@@ -214,6 +223,59 @@ def _support_torques(
             acc += m[N_BASE + i, k] * vdot[k]
         for k in range(6):
             acc -= jc[k, N_BASE + i] * wrench[k]
+        tau[i] = acc
+    return True
+
+
+@njit(cache=True)
+def _double_support_torques(
+    m: np.ndarray,
+    bias: np.ndarray,
+    j1: np.ndarray,
+    j1_dv: np.ndarray,
+    j2: np.ndarray,
+    j2_dv: np.ndarray,
+    wrenches: np.ndarray,
+    sole_vel: np.ndarray,
+    damping: float,
+    reg2: float,
+    scale: float,
+    tau: np.ndarray,
+) -> bool:
+    """Joint torques that realise a wrench on each of two soles held on the floor.
+
+    ``wrenches`` (2, 6): force then moment about each sole centre, world; ``sole_vel`` (2, 6):
+    each sole's (linear, angular) velocity, for the contact damping. Rows of ``A v̇ = b``: the
+    base rows ``M_b v̇ = J_1,bᵀλ_1 + J_2,bᵀλ_2 − h_b`` (scaled by ``scale``, 1/mass) and both
+    soles' contact rows ``J_i v̇ = −J̇_i v − k_c v_i``: 18 rows for the 18 unknowns, solved as
+    :func:`_support_torques` solves its own; ``τ = M_a v̇ + h_a − Σ J_i,aᵀ λ_i``. Writes
+    ``tau``; False if singular.
+    """
+    nv = m.shape[0]
+    a = np.empty((N_BASE + 12, nv))
+    b = np.empty(N_BASE + 12)
+    for i in range(N_BASE):
+        r = -bias[i]
+        for k in range(6):
+            r += j1[k, i] * wrenches[0, k] + j2[k, i] * wrenches[1, k]
+        b[i] = r * scale
+        for j in range(nv):
+            a[i, j] = m[i, j] * scale
+    for i in range(6):
+        b[N_BASE + i] = -j1_dv[i] - damping * sole_vel[0, i]
+        b[N_BASE + 6 + i] = -j2_dv[i] - damping * sole_vel[1, i]
+        for j in range(nv):
+            a[N_BASE + i, j] = j1[i, j]
+            a[N_BASE + 6 + i, j] = j2[i, j]
+    vdot = np.empty(nv)
+    if not _least_squares(a, b, reg2, vdot):
+        return False
+    for i in range(nv - N_BASE):
+        acc = bias[N_BASE + i]
+        for k in range(nv):
+            acc += m[N_BASE + i, k] * vdot[k]
+        for k in range(6):
+            acc -= j1[k, N_BASE + i] * wrenches[0, k] + j2[k, N_BASE + i] * wrenches[1, k]
         tau[i] = acc
     return True
 
