@@ -167,9 +167,9 @@ def double_finish(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation
 def test_a_push_the_single_stance_cannot_stop_ends_stopped_on_both_feet(
     compose_cfg: Callable[..., DictConfig], double_finish: Simulation
 ) -> None:
-    # 350 N toward the back-right: with the trailing foot lifted after each step the third
+    # 350 N toward the back-left: with the trailing foot lifted after each step the third
     # stance's trailing foot comes down (stepped); kept down after the second step, it stops.
-    push = PushSpec(force=350.0, angle_deg=216.0, duration=0.05)
+    push = PushSpec(force=350.0, angle_deg=162.0, duration=0.05)
     single = Simulation(compose_cfg("trial.max_steps=3"))
     try:
         assert single.run(TrialSpec(push=push)).outcome == "stepped"

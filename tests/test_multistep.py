@@ -36,8 +36,9 @@ def three_steps(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
     sim.close()
 
 
-# 250 N forward: the pure-LIPM step lands short of where one stance could stop the robot.
-FORWARD_250 = PushSpec(force=250.0, angle_deg=0.0, duration=0.05)
+# 250 N forward and to the left: the pure-LIPM step lands where one stance cannot stop the
+# robot.
+FORWARD_250 = PushSpec(force=250.0, angle_deg=18.0, duration=0.05)
 
 
 @pytest.mark.slow

@@ -53,7 +53,11 @@ def _check_set(s: dict, prefix: str, table: pd.DataFrame) -> None:
     assert (table["oracle_stopped"] | (table["lipm_outcome"] != "stopped")).all()
     for who in ("", "lipm."):
         mean, top = s[f"{prefix}.{who}step_error_mean"], s[f"{prefix}.{who}step_error_max"]
-        assert 0 <= mean <= top < 1.0  # m: a step lands within a metre of its target
+        assert 0 <= mean <= top
+    # m: a step lands within a metre of its LIPM target. (Not of the smoke's learned one: a
+    # cubic fitted on two training directions may ask for a spot metres away, and the swing
+    # lands at most swing.max_step from the support foot.)
+    assert s[f"{prefix}.lipm.step_error_max"] < 1.0
 
 
 def _check_wide(s: dict, prefix: str, table: pd.DataFrame, out: Path) -> None:

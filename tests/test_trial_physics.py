@@ -138,17 +138,22 @@ def test_15x15_grid_holds_a_capture_point_and_a_fall(
 
 
 def test_a_push_toward_the_stance_side_is_caught_by_a_crossing_step(sim: Simulation) -> None:
-    # 150 N to the right: the left foot must cross in front of the right (support) foot.
+    # 200 N to the right and forward: the left foot must cross in front of the right (support)
+    # foot. (With the 0.25 s swing of earlier stops 150 N at 270° was caught too; with 0.23 s
+    # its first query no longer calls for a crossing step.)
     support = sim.initial_state().feet["right"].pos
-    r = sim.run(TrialSpec(push=push(150.0, 270.0)))
+    r = sim.run(TrialSpec(push=push(200.0, 288.0)))
     assert r.outcome == "stopped", r.outcome
     assert r.actual_step[1] < support[1] - 0.13  # landed beyond the support foot's far side
     assert np.linalg.norm(r.actual_step - r.desired_step) < 0.03  # where it was asked to
 
 
-def test_550N_stepping_30cm_short_falls(sim: Simulation) -> None:
-    r = sim.run(TrialSpec(push=push(550.0, 0.0), offset=(-0.3, 0.0)))
-    assert r.outcome == "fell"
+def test_550N_stepping_30cm_short_does_not_stop(sim: Simulation) -> None:
+    # The stance cannot stop the robot: it falls, or the trailing foot comes down (a second
+    # step, which the one-step trial counts as a failure).
+    r = sim.run(TrialSpec(push=push(550.0, 0.0), offset=(-0.3, 0.0), record=True))
+    assert r.outcome in ("fell", "stepped"), r.outcome
+    assert r.timeseries is not None and min(r.timeseries["com_vel_x"][-5:]) > 0.3  # still going
 
 
 @pytest.mark.parametrize("angle", [0.0, 90.0])

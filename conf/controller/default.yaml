@@ -43,7 +43,11 @@ swing:
   crossing_over_fraction: 0.7   # of crossing_duration: across; then down onto the target
   retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
   max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
-  duration: 0.25         # s, decision event to the end of the swing path
+  duration: 0.23         # s, decision event to the end of the swing path. Pure LIPM stops 83 of
+                         # the 180 test pushes (58 at 0.25 s, the previous value): the foot lands
+                         # before the capture point runs away. Faster is not better throughout:
+                         # at 0.21 s 92, but no 15 x 15 grid offset stops 550 N forward (the step
+                         # is too short) and 150 N at -45 deg loses its capture points
 
 stepping:                # π_step: balance, then the capture step
   _target_: pushrec.controllers.stepping.SteppingControlSystem
