@@ -183,7 +183,9 @@ def capture_sheet_figure(
     handles, labels = axes.ravel()[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=7)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
+    # Room above the panels for every line of the title (tight_layout leaves the top to it).
+    top = 1.0 - 0.2 * (title.count("\n") + 1) / fig.get_figheight()
+    fig.tight_layout(rect=(0.0, 0.04, 1.0, top))
     return _save(fig, path, bbox_inches="tight")
 
 
