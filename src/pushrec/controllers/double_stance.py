@@ -32,6 +32,7 @@ from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
 from pushrec.controllers.balance import _ground_wrench, gain_vector
 from pushrec.controllers.kinematics import Kinematics, _clamp_to_foot
+from pushrec.controllers.stopping import BraceRule
 from pushrec.controllers.wholebody import (
     _double_support_torques,
     _reachable_com_height,
@@ -219,14 +220,17 @@ class DoubleSupportStance:
         )
         self._gains = gain_vector(bal)
         self.cop = np.zeros(2)
-        self.brace_time: float | None = None
-        self._off_since: float | None = None
-        self._off_q = state.q.copy()
+        self._brace = BraceRule(sp.brace_after, state.q)
 
     @property
     def sides(self) -> tuple[str, str]:
         """(the foot that landed last, the other): the order of the arrays below."""
         return self.support, self.trailing
+
+    @property
+    def brace_time(self) -> float | None:
+        """When the stance was given up (both feet off the floor), if it was."""
+        return self._brace.time
 
     @property
     def phase(self) -> Phase:
@@ -240,17 +244,7 @@ class DoubleSupportStance:
 
     def _stance_lost(self, state: RobotState) -> bool:
         """Whether neither foot has touched the floor for ``stopping.brace_after`` s (latched)."""
-        if self.brace_time is None:
-            if any(state.feet[s].in_contact for s in self.sides):
-                self._off_since = None
-            elif self._off_since is None:
-                self._off_since, self._off_q = state.time, state.q.copy()
-            if (
-                self._off_since is not None
-                and state.time - self._off_since >= self.cfg.stopping.brace_after - 1e-9
-            ):
-                self.brace_time = state.time
-        return self.brace_time is not None
+        return self._brace.lost(state, any(state.feet[s].in_contact for s in self.sides))
 
     def needs_step(self, state: RobotState) -> bool:
         """Whether the support polygon cannot hold the capture point: step again.
@@ -278,7 +272,7 @@ class DoubleSupportStance:
         """Joint torques for this control tick."""
         sp = self.cfg.stopping
         if self._stance_lost(state):
-            qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
+            qdd = sp.brace_kp * (self._brace.posture - state.q) - sp.brace_kd * state.qd
             return flight_torques(dyn, qdd)
         pos, rot = self._feet(state)
         wrenches, cop = np.empty((2, 6)), np.empty(2)

@@ -83,9 +83,7 @@ class StoppingControlSystem:
             self.t0, self.t0 + sp.lift_time, q0, np.zeros(6), np.zeros(6), goal
         )
         self.cop = np.zeros(2)
-        self._off_since: float | None = None  # when the support foot last left the floor
-        self._off_q = state.q.copy()  # the joint posture it had then
-        self.brace_time: float | None = None  # when the stance was given up, if it was
+        self._brace = BraceRule(sp.brace_after, state.q)
         self._path_values = np.empty((3, 6))  # the lift path now (a buffer)
         # What the compiled stance law reads from the config, in its order.
         half = kin.foot_half - cfg.balance.cop_margin
@@ -95,6 +93,11 @@ class StoppingControlSystem:
         self._solve_args = np.array(
             [cfg.balance.contact_damping, float(cfg.balance.regularization) ** 2]
         )
+
+    @property
+    def brace_time(self) -> float | None:
+        """When the stance was given up (the support foot lost), if it was."""
+        return self._brace.time
 
     @property
     def phase(self) -> Phase:
@@ -116,18 +119,7 @@ class StoppingControlSystem:
 
     def _stance_lost(self, state: RobotState) -> bool:
         """Whether the support foot has been off the floor for ``brace_after`` s (latched)."""
-        if self.brace_time is None:
-            if state.feet[self.support].in_contact:
-                self._off_since = None
-            elif self._off_since is None:
-                self._off_since = state.time
-                self._off_q = state.q.copy()
-            if (
-                self._off_since is not None
-                and state.time - self._off_since >= self.cfg.stopping.brace_after - 1e-9
-            ):
-                self.brace_time = state.time
-        return self.brace_time is not None
+        return self._brace.lost(state, state.feet[self.support].in_contact)
 
     def needs_step(self, state: RobotState) -> bool:
         """Whether this stance cannot stop the robot and another step should be taken.
@@ -155,7 +147,7 @@ class StoppingControlSystem:
         """
         cfg, sp = self.cfg, self.cfg.stopping
         if self._stance_lost(state):
-            qdd = sp.brace_kp * (self._off_q - state.q) - sp.brace_kd * state.qd
+            qdd = sp.brace_kp * (self._brace.posture - state.q) - sp.brace_kd * state.qd
             return flight_torques(dyn, qdd)
         support = state.feet[self.support]
         path = self._path_values
@@ -194,6 +186,34 @@ class StoppingControlSystem:
         tau = solved(ok, tau)
         self.cop = cop
         return tau
+
+
+class BraceRule:
+    """When a stance is lost: its feet off the floor for ``after`` s (latched).
+
+    Args:
+        after: s off the floor that give the stance up (``stopping.brace_after``).
+        q: the joint posture at touchdown (replaced by the one the feet last left the floor
+            with, which the brace holds).
+    """
+
+    def __init__(self, after: float, q: np.ndarray) -> None:
+        self.after = after
+        self.time: float | None = None  # when the stance was given up, if it was
+        self.posture = q.copy()
+        self._off_since: float | None = None  # when the feet last left the floor
+
+    def lost(self, state: RobotState, on_floor: bool) -> bool:
+        """Add one sample (``on_floor``: the stance's feet touch it); True once lost."""
+        if self.time is None:
+            if on_floor:
+                self._off_since = None
+            elif self._off_since is None:
+                self._off_since = state.time
+                self.posture = state.q.copy()
+            if self._off_since is not None and state.time - self._off_since >= self.after - 1e-9:
+                self.time = state.time
+        return self.time is not None
 
 
 @njit(cache=True)
