@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from omegaconf import DictConfig
 
 from pushrec.backends.base import N_BASE, RobotState
 from pushrec.controllers.balance import ground_wrench
@@ -272,3 +274,28 @@ def test_stopping_braces_only_when_the_support_foot_stays_off_the_floor(sim: Sim
     assert ctrl.brace_time == pytest.approx(t1 + after)
     sp = sim.ctrl.stopping
     np.testing.assert_allclose(tau, flight_torques(dyn, -sp.brace_kd * s.qd), atol=1e-9)
+
+
+def test_swing_time_follows_the_step_length_between_its_two_durations() -> None:
+    from pushrec.config import SwingConfig
+    from pushrec.controllers.swing import swing_duration
+
+    sw = SwingConfig(duration=0.23, short_duration=0.2, short_travel=0.1, long_travel=0.5)
+    got = [swing_duration(sw, d) for d in (0.0, 0.1, 0.3, 0.5, 0.9)]
+    np.testing.assert_allclose(got, [0.2, 0.2, 0.215, 0.23, 0.23], atol=1e-12)
+    assert swing_duration(replace(sw, short_duration=0.23), 0.3) == 0.23  # off: one time
+
+
+def test_a_short_step_lands_sooner_with_a_shorter_short_swing(
+    sim: Simulation, compose_cfg: Callable[..., DictConfig]
+) -> None:
+    from pushrec.records import PushSpec, TrialSpec
+
+    quick = Simulation(compose_cfg("controller.swing.short_duration=0.2"))
+    try:
+        spec = TrialSpec(push=PushSpec(force=150.0, angle_deg=90.0, duration=0.05))
+        slow, fast = sim.run(spec), quick.run(spec)
+    finally:
+        quick.close()
+    assert slow.outcome != "error" and fast.outcome != "error"
+    assert fast.touchdown_time < slow.touchdown_time - 0.005

@@ -43,11 +43,18 @@ swing:
   crossing_over_fraction: 0.7   # of crossing_duration: across; then down onto the target
   retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
   max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
-  duration: 0.23         # s, decision event to the end of the swing path. Pure LIPM stops 83 of
-                         # the 180 test pushes (58 at 0.25 s, the previous value): the foot lands
-                         # before the capture point runs away. Faster is not better throughout:
-                         # at 0.21 s 92, but no 15 x 15 grid offset stops 550 N forward (the step
-                         # is too short) and 150 N at -45 deg loses its capture points
+  duration: 0.23         # s, decision event to the end of the swing path, for a step whose foot
+                         # travels long_travel or more (a crossing step: crossing_duration).
+                         # Pure LIPM, one fixed time for every step: 0.25 s 58 of the 180 test
+                         # pushes, 0.23 s 83, 0.21 s 92, but at 0.21 s no 15 x 15 grid offset
+                         # stops 550 N forward (the step is too short)
+  short_duration: 0.23   # s, the same for a step of short_travel or less; linear in between. The
+                         # choice is made at the decision event. Off (= duration) by default:
+                         # 0.2 s lifts pure LIPM from 83 to 92 of the 180 test pushes (a random
+                         # 180: 86 -> 97), but 150 N at -45 deg loses its capture points on the
+                         # 5 x 5 grid (README, "Swing time")
+  short_travel: 0.1      # m the swing foot travels
+  long_travel: 0.5       # m
 
 stepping:                # π_step: balance, then the capture step
   _target_: pushrec.controllers.stepping.SteppingControlSystem

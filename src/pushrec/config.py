@@ -118,7 +118,10 @@ class FootTaskConfig:
 class SwingConfig:
     """The capture step's swing."""
 
-    duration: float = MISSING  # s, decision event to planned touchdown
+    duration: float = MISSING  # s, decision event to planned touchdown (a long step's)
+    short_duration: float = MISSING  # s, the same for a step of short_travel or less
+    short_travel: float = MISSING  # m the swing foot travels: up to here short_duration
+    long_travel: float = MISSING  # m: from here on duration; linear in between
     clearance: float = MISSING  # m, peak sole height above its start
     depth: float = MISSING  # m, the path ends this far below the floor
     rise_fraction: float = MISSING  # of the duration, to reach the peak

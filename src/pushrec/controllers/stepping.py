@@ -24,7 +24,7 @@ from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import BalanceConfig, ControllerConfig
 from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_z
-from pushrec.controllers.swing import Quintic, SwingTrajectory, foot_task_acc
+from pushrec.controllers.swing import Quintic, SwingTrajectory, foot_task_acc, swing_duration
 from pushrec.controllers.wholebody import reachable_com_height, single_support
 from pushrec.records import Phase, StepQuery
 from pushrec.step_location import StepLocationCalculator
@@ -214,6 +214,7 @@ class SteppingControlSystem:
         target: np.ndarray,
         keep: tuple[np.ndarray, np.ndarray],
         crossing: bool = False,
+        duration: float | None = None,
     ) -> SwingTrajectory:
         return SwingTrajectory.from_config(
             self.cfg.swing,
@@ -223,6 +224,7 @@ class SteppingControlSystem:
             keep_out=keep,
             crossing=crossing,
             side=1.0 if self.free == "left" else -1.0,
+            duration=duration,
         )
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
@@ -244,7 +246,10 @@ class SteppingControlSystem:
             # A push towards the support side (its LIPM point beyond the support foot) gets a
             # crossing step, whatever offset the learner adds.
             crossing = self.swing.beyond(self.query.decision.lipm_point)
-            self.swing = self._trajectory(t, free.pos, self.query.desired, keep, crossing)
+            # The swing time follows the step's length (the spot the path will land on).
+            travel = float(np.hypot(*(self.swing.reachable(self.query.desired) - free.pos[:2])))
+            duration = swing_duration(sw, travel)
+            self.swing = self._trajectory(t, free.pos, self.query.desired, keep, crossing, duration)
             self._plan_turn(t)
         if self.phase is Phase.BALANCE:
             gain, height = st.balance_cop_gain, st.com_height

@@ -260,6 +260,21 @@ class Path:
         return self._piece(t)(t)
 
 
+def swing_duration(sw: SwingConfig, travel: float) -> float:
+    """An ordinary step's swing time, chosen at the decision event by how far the foot goes.
+
+    ``short_duration`` for a travel of ``short_travel`` or less, ``duration`` from
+    ``long_travel`` on, linear in between: a short step lands sooner, before the capture point
+    runs away, and a long one keeps the time its hip torque needs.
+    """
+    lo, hi = sw.short_travel, sw.long_travel
+    if travel <= lo or hi <= lo:
+        return sw.short_duration if travel <= lo else sw.duration
+    if travel >= hi:
+        return sw.duration
+    return sw.short_duration + (sw.duration - sw.short_duration) * (travel - lo) / (hi - lo)
+
+
 class SwingTrajectory:
     """Sole-centre path of a swing: lift to a clearance, travel, come down below the floor.
 
@@ -366,17 +381,19 @@ class SwingTrajectory:
         keep_out: tuple[np.ndarray, np.ndarray],
         side: float,
         crossing: bool = False,
+        duration: float | None = None,
     ) -> SwingTrajectory:
         """A swing with the timing, heights and crossing rules of ``controller.swing``.
 
         ``side``: +1 for a swing foot that belongs on the support foot's left (the left foot),
-        −1 on its right.
+        −1 on its right. ``duration``: an ordinary step's (default ``sw.duration``; see
+        :func:`swing_duration`).
         """
         return cls(
             t0=t0,
             start=start,
             target_xy=target_xy,
-            duration=sw.duration,
+            duration=sw.duration if duration is None else duration,
             clearance=sw.clearance,
             depth=sw.depth,
             rise_fraction=sw.rise_fraction,
