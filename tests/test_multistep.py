@@ -150,3 +150,29 @@ def test_a_follow_up_step_from_the_left_foot_asks_the_learner_about_its_mirror_i
     d = DecisionState(**{**left.__dict__, "support_yaw": 0.4})
     v = np.array([0.3, -0.1])
     np.testing.assert_allclose(d.reflect(d.reflect(v)), v)
+
+
+@pytest.mark.slow
+def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next_steps(
+    compose_cfg: Callable[..., DictConfig], three_steps: Simulation
+) -> None:
+    # 250 N to the right (the support side): the first step crosses in front of the support
+    # foot and the robot does not stop in three steps; without crossing steps the left foot
+    # lands ahead of the support shin, and the next steps (the right foot's to the right
+    # first) stop the robot.
+    push = PushSpec(force=250.0, angle_deg=288.0, duration=0.05)
+    crossing = three_steps.run(TrialSpec(push=push, offset=(0.0, 0.0)))
+    tandem_sim = Simulation(compose_cfg("trial.max_steps=3", "controller.stepping.crossing=false"))
+    try:
+        tandem = tandem_sim.run(TrialSpec(push=push, offset=(0.0, 0.0)))
+    finally:
+        tandem_sim.close()
+    assert crossing.outcome != "stopped"
+    assert tandem.outcome == "stopped" and tandem.steps >= 2
+    # Not a crossing step: the left sole lands clear ahead of the right one's toe (the swing
+    # rule's shin clearance), where the right foot's step to the right does not meet it.
+    right = three_steps.initial_state().feet["right"].pos
+    ahead = float(tandem.actual_step[0] - right[0])
+    assert ahead >= float(three_steps.cfg.controller.swing.crossing_distance) - 0.02
+    # ... and less far across than the crossing step (about 0.1 against 0.3 m here).
+    assert right[1] - tandem.actual_step[1] < right[1] - crossing.actual_step[1] - 0.1

@@ -64,6 +64,10 @@ stepping:                # π_step: balance, then the capture step
   step_distance: 0.3     # m: during the swing the support CoP steers the capture point to
                          # touch down this far from the support sole (clear of it)
   swing_cop_gain_range: [-3.0, 1.0]  # β limits during the swing
+  crossing: true         # a push towards the support side gets a crossing step; false: the
+                         # swing rule's nearest spot, a tandem step ahead of the support shin
+                         # (with trial.max_steps > 1 the next step, with the other foot, then
+                         # goes to that side: README, "Recovery in more than one step")
   crossing_landing: [0.12, 0.17]  # m ahead of and across the support sole: during a crossing
                          # step the support CoP steers ξ here, where the legs can cross
   crossing_yaw:          # heading law during a crossing step (it must turn the torso): the

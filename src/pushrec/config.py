@@ -157,6 +157,7 @@ class SteppingConfig:
     com_height: float = MISSING  # m, CoM height above the support sole
     balance_cop_gain: float = MISSING  # β of p = c + β(ξ − c) while balancing
     step_distance: float = MISSING  # m, the support CoP steers ξ at touchdown this far out
+    crossing: bool = MISSING  # a push toward the support side gets a crossing step (else tandem)
     crossing_turn: float = MISSING  # degrees the torso turns during a crossing step
     crossing_yaw: YawGainsConfig = MISSING  # heading law while a crossing step turns the torso
     crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal

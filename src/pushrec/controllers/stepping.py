@@ -244,8 +244,9 @@ class SteppingControlSystem:
             self._ask(state, first=True, contact_time=self.swing.contact_time)
             assert self.query is not None
             # A push towards the support side (its LIPM point beyond the support foot) gets a
-            # crossing step, whatever offset the learner adds.
-            crossing = self.swing.beyond(self.query.decision.lipm_point)
+            # crossing step, whatever offset the learner adds; without crossing steps
+            # (``stepping.crossing``) the swing rule lands it ahead of the support shin.
+            crossing = st.crossing and self.swing.beyond(self.query.decision.lipm_point)
             # The swing time follows the step's length (the spot the path will land on).
             travel = float(np.hypot(*(self.swing.reachable(self.query.desired) - free.pos[:2])))
             duration = swing_duration(sw, travel)
