@@ -93,3 +93,15 @@ def test_a_yaml_value_changes_the_compiled_robot(compose_cfg: Callable[..., Dict
     assert m.geom_size[foot][0] == pytest.approx(0.125)
     assert backend.torque_limits[3] == pytest.approx(120.0)
     backend.close()
+
+
+def test_bad_swing_times_name_the_key_and_what_is_expected(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    from pushrec.config import ConfigError, validate
+
+    with pytest.raises(ConfigError, match=r"controller.swing.short_duration=-1.0: expected a fin"):
+        validate(compose_cfg("controller.swing.short_duration=-1"))
+    with pytest.raises(ConfigError, match=r"short_travel=0.6 >= long_travel=0.5: expected short"):
+        validate(compose_cfg("controller.swing.short_travel=0.6"))
+    validate(compose_cfg("controller.swing.short_duration=0.2"))  # a good value passes

@@ -604,6 +604,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         )
     ),
     ("trial.max_steps", lambda x: isinstance(x, int) and x >= 1, "a whole number of steps >= 1"),
+    *(
+        (f"controller.swing.{key}", lambda x: _is_number(x) and x > 0, "a finite number > 0")
+        for key in ("duration", "short_duration", "long_travel")
+    ),
+    ("controller.swing.short_travel", lambda x: _is_number(x) and x >= 0, "a finite number >= 0"),
     (
         "controller.stopping.next_step.stance",
         lambda x: x in ("single", "double"),
@@ -666,6 +671,13 @@ def validate(cfg: Any) -> None:
         hi = OmegaConf.select(cfg, f"{block}.max", default=None)
         if _is_number(lo) and _is_number(hi) and lo > hi:
             problems.append(f"{block}: min={lo!r} > max={hi!r}: expected min <= max")
+    lo = OmegaConf.select(cfg, "controller.swing.short_travel", default=None)
+    hi = OmegaConf.select(cfg, "controller.swing.long_travel", default=None)
+    if _is_number(lo) and _is_number(hi) and lo >= hi:
+        problems.append(
+            f"controller.swing: short_travel={lo!r} >= long_travel={hi!r}: expected "
+            "short_travel < long_travel"
+        )
     if problems:
         raise ConfigError("bad config value(s):\n  " + "\n  ".join(problems))
 
