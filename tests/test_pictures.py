@@ -396,6 +396,12 @@ def test_capture_bound_is_koolens() -> None:
     assert none[0] == pytest.approx(w * 0.05)
 
 
+def replace_crossing(ctrl: ControllerConfig, crossing: bool) -> ControllerConfig:
+    from dataclasses import replace
+
+    return replace(ctrl, stepping=replace(ctrl.stepping, crossing=crossing))
+
+
 def test_the_bound_follows_the_controllers_swing_rule(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
@@ -407,6 +413,13 @@ def test_the_bound_follows_the_controllers_swing_rule(
     # Every direction: the longest step (one sample of the target line short at most); to the
     # right the left foot crosses in front of the support foot and may land beside it.
     np.testing.assert_allclose(reach, longest, atol=longest / cb.REACH_SAMPLES)
+    # Without crossing steps no step lands straight to the right (the swing rule's spot is a
+    # tandem step ahead of the support shin); the other directions keep their reach.
+    tandem = cb.step_reach(
+        np.array([0.0, 90.0, 180.0, 270.0]), replace_crossing(ctrl, False), robot
+    )
+    np.testing.assert_allclose(tandem[:3], reach[:3])
+    assert tandem[3] == 0.0
     angles = np.arange(0.0, 360.0, 30.0)
     b = cb.bounds(angles, ctrl, robot, lipm_height=0.9, swing_time=0.25, steps=(1, 2, 3))
     assert np.all(b[1] <= b[2] + 1e-12) and np.all(b[2] <= b[3] + 1e-12)

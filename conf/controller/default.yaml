@@ -52,7 +52,7 @@ swing:
                          # choice is made at the decision event. Off (= duration) by default:
                          # 0.2 s lifts pure LIPM from 83 to 92 of the 180 test pushes (a random
                          # 180: 86 -> 97), but 150 N at -45 deg loses its capture points on the
-                         # 5 x 5 grid (README, "Swing time")
+                         # 5 x 5 grid (README, "Results on this robot")
   short_travel: 0.1      # m the swing foot travels
   long_travel: 0.5       # m
 

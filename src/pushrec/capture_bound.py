@@ -73,8 +73,10 @@ def step_reach(angles_deg: np.ndarray, ctrl: ControllerConfig, robot: RobotConfi
         best = 0.0
         for d in np.linspace(0.0, sw.max_step, REACH_SAMPLES):
             # The swing the controller takes for a push whose LIPM point is here (zero offset):
-            # ordinary, tandem, or crossing when beyond the support foot's far side.
-            spot = probes[probes[False].beyond(d * u)].reachable(d * u)
+            # ordinary, tandem, or crossing when beyond the support foot's far side (if the
+            # controller takes crossing steps: ``stepping.crossing``).
+            crossing = ctrl.stepping.crossing and probes[False].beyond(d * u)
+            spot = probes[crossing].reachable(d * u)
             if abs(float(spot @ n)) <= slack + 1e-9:
                 best = max(best, float(spot @ u))
         out.append(best)
