@@ -193,6 +193,6 @@ class ModelView:
         for point, body, lin, ang, jdv in self._jac_rows:
             mujoco.mj_jac(m, d, lin, ang, point, body)
             mujoco.mj_jacDot(m, d, jd_lin, jd_ang, point, body)
-            np.matmul(self._jd, qvel, out=jdv)
+            np.dot(self._jd, qvel, out=jdv)  # the same BLAS call as matmul, with less overhead
         np.subtract(self._qfrc_bias, self._qfrc_passive, out=self._bias)
         return self._dynamics

@@ -223,15 +223,16 @@ class MujocoBackend(SimulatorClock):
         remaining = n
         while remaining > 0:
             k = self.steps
+            chunk = remaining
             if self._push is not None:
                 s0, s1 = self._push_steps
-                active = s0 <= k < s1
-                # Run up to the next push boundary at most.
-                bound = s1 if active else (s0 if k < s0 else k + remaining)
-                chunk = max(1, min(remaining, bound - k))
-                self._set_push_force(active)
-            else:
-                chunk = remaining
+                if k >= s1:  # the push is over: its force off, and no more checks this trial
+                    self._set_push_force(False)
+                    self._push = None
+                else:  # run up to the next push boundary at most
+                    active = s0 <= k
+                    chunk = max(1, min(remaining, (s1 if active else s0) - k))
+                    self._set_push_force(active)
             if self._fresh:
                 mujoco.mj_step2(m, d)
                 self._fresh = False
@@ -257,12 +258,12 @@ class MujocoBackend(SimulatorClock):
                 mujoco.mj_contactForce(m, d, i, f6)
                 force[i] = f6[0]
             addr = np.arange(d.ncon)
-        out = np.empty((len(rb.SIDES), 4))
+        out = np.empty((2, 4))  # one row per side of rb.SIDES
         self._other_contact = _foot_contacts(
             con.geom, con.pos, addr, force, self._floor, self._geom_lut, out
         )
-        for k, s in enumerate(rb.SIDES):
-            self._contact[s] = (float(out[k, 0]), out[k, 1:4])
+        (f0, f1), (s0, s1) = out[:, 0].tolist(), rb.SIDES
+        self._contact = {s0: (f0, out[0, 1:4]), s1: (f1, out[1, 1:4])}
 
     # --- reading ----------------------------------------------------------------------------
     def state(self) -> RobotState:
