@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import imageio.v2 as imageio
@@ -396,12 +397,6 @@ def test_capture_bound_is_koolens() -> None:
     assert none[0] == pytest.approx(w * 0.05)
 
 
-def replace_crossing(ctrl: ControllerConfig, crossing: bool) -> ControllerConfig:
-    from dataclasses import replace
-
-    return replace(ctrl, stepping=replace(ctrl.stepping, crossing=crossing))
-
-
 def test_the_bound_follows_the_controllers_swing_rule(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
@@ -415,9 +410,8 @@ def test_the_bound_follows_the_controllers_swing_rule(
     np.testing.assert_allclose(reach, longest, atol=longest / cb.REACH_SAMPLES)
     # Without crossing steps no step lands straight to the right (the swing rule's spot is a
     # tandem step ahead of the support shin); the other directions keep their reach.
-    tandem = cb.step_reach(
-        np.array([0.0, 90.0, 180.0, 270.0]), replace_crossing(ctrl, False), robot
-    )
+    tandem_ctrl = replace(ctrl, stepping=replace(ctrl.stepping, crossing=False))
+    tandem = cb.step_reach(np.array([0.0, 90.0, 180.0, 270.0]), tandem_ctrl, robot)
     np.testing.assert_allclose(tandem[:3], reach[:3])
     assert tandem[3] == 0.0
     angles = np.arange(0.0, 360.0, 30.0)

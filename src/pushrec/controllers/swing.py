@@ -268,8 +268,8 @@ def swing_duration(sw: SwingConfig, travel: float) -> float:
     runs away, and a long one keeps the time its hip torque needs.
     """
     lo, hi = sw.short_travel, sw.long_travel
-    if travel <= lo or hi <= lo:
-        return sw.short_duration if travel <= lo else sw.duration
+    if travel <= lo:
+        return sw.short_duration
     if travel >= hi:
         return sw.duration
     return sw.short_duration + (sw.duration - sw.short_duration) * (travel - lo) / (hi - lo)
