@@ -4,7 +4,10 @@
 
 Raw physics: MuJoCo's ``mj_step(model, data, nstep)`` or PyBullet's ``stepSimulation()``
 from the settled initial state. Trial loop: ``Simulation.run`` on a fixed set of pushes with
-the default controller and control rate. Prints a table, then one JSON line.
+the default controller and control rate. Each trial is followed at once by raw physics of the
+same number of steps, and the ratio is taken per pass over the pushes (its median over the
+passes), so that a machine whose speed drifts between seconds does not move the ratio.
+Prints a table, then one JSON line.
 """
 
 from __future__ import annotations
@@ -30,18 +33,21 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 PUSHES = [(f, a) for f in (150.0, 350.0, 550.0) for a in (0.0, 90.0, 180.0, -45.0)]
 
 
-def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
-    """Raw physics speed on the same model from the same state, torques held.
+def raw_seconds(sim: Simulation, steps: int, chunk: int = 500) -> float:
+    """Seconds of raw physics for ``steps`` steps on the same model from the same state.
 
     MuJoCo: ``mj_step(model, data, nstep)`` (its actuators hold ``ctrl``). PyBullet:
     ``stepSimulation()`` with the torques re-sent before every step, as the trial loop must
     (``TORQUE_CONTROL`` lasts one step: sent once, the rest of the chunk times a limp robot).
+    The robot starts from the settled state with the torques it balances with, and starts
+    again from there every ``chunk`` steps (it is not controlled: left alone it would fall).
     """
     be = sim.backend
     state = sim.initial_state()
     tau = sim.control_systems((0.0, 0.0), None)(state, be.dynamics())
     done, elapsed = 0, 0.0
     while done < steps:
+        n = min(chunk, steps - done)
         be.restore(sim.initial)
         if hasattr(be, "client"):  # PyBullet
             import pybullet
@@ -50,7 +56,7 @@ def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
             # Looked up once, as the trial loop does (BulletClient builds a partial per lookup)
             set_torques, step_simulation = c.setJointMotorControlArray, c.stepSimulation
             t = time.perf_counter()
-            for _ in range(chunk):
+            for _ in range(n):
                 set_torques(body, joints, pybullet.TORQUE_CONTROL, forces=forces)
                 step_simulation()
         else:
@@ -58,10 +64,31 @@ def raw_steps_per_s(sim: Simulation, steps: int, chunk: int = 500) -> float:
 
             be.data.ctrl[:] = tau
             t = time.perf_counter()
-            mujoco.mj_step(be.model, be.data, chunk)
+            mujoco.mj_step(be.model, be.data, n)
         elapsed += time.perf_counter() - t
-        done += chunk
-    return done / elapsed
+        done += n
+    return elapsed
+
+
+def paired_pass(sim: Simulation) -> tuple[float, float, int, dict[str, int]]:
+    """One pass over the fixed pushes: each trial, then raw physics of the same length.
+
+    Returns (loop seconds, raw seconds, physics steps, outcomes). Each trial and its raw
+    reference run within a fraction of a second of each other, so a machine whose speed
+    drifts (a shared host, a clock that changes) slows both alike and their ratio holds.
+    """
+    dt = sim.backend.timestep
+    loop = raw = 0.0
+    steps, outcomes = 0, {}
+    for f, a in PUSHES:
+        t = time.perf_counter()
+        r = sim.run(TrialSpec(push=PushSpec(force=f, angle_deg=a, duration=0.05)))
+        loop += time.perf_counter() - t
+        n = round(r.end_time / dt)
+        raw += raw_seconds(sim, n)
+        steps += n
+        outcomes[r.outcome] = outcomes.get(r.outcome, 0) + 1
+    return loop, raw, steps, outcomes
 
 
 def loop_steps_per_s(sim: Simulation) -> tuple[float, int, dict[str, int]]:
@@ -185,23 +212,25 @@ def main() -> None:
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"backend={args.backend}", *args.overrides])
     sim = Simulation(cfg)
-    loops, raws = [], []
+    paired_pass(sim)  # warm-up: the kernels loaded, the caches filled
+    loops, raws, ratios = [], [], []
     steps, outcomes = 0, {}
-    for _ in range(args.repeats):  # interleaved, so a busy moment hits both alike
-        speed, steps, outcomes = loop_steps_per_s(sim)
-        loops.append(speed)
-        raws.append(raw_steps_per_s(sim, steps))
+    for _ in range(args.repeats):
+        loop_s, raw_s, steps, outcomes = paired_pass(sim)
+        loops.append(steps / loop_s)
+        raws.append(steps / raw_s)
+        ratios.append(raw_s / loop_s)
     inside = physics_in_trials(sim)
     if args.profile:
         profile(sim)
     sim.close()
-    loop, raw = statistics.median(loops), statistics.median(raws)
+    loop, raw, ratio = (statistics.median(x) for x in (loops, raws, ratios))
     hz = float(cfg.controller.control_hz)
     print(f"backend            {args.backend}")
     print(f"pushes             {len(PUSHES)} ({outcomes}), {steps} physics steps")
     print(f"raw physics        {raw:10.0f} steps/s  (median of {args.repeats})")
     print(f"trial loop         {loop:10.0f} steps/s  (control at {hz:g} Hz)")
-    print(f"ratio              {loop / raw:10.3f}")
+    print(f"ratio              {ratio:10.3f}  (median of the passes' ratios)")
     print(
         f"physics in trials  {inside:10.0f} steps/s  (the simulator's own calls in the loop: "
         f"ceiling ratio {inside / raw:.3f})"
@@ -213,7 +242,7 @@ def main() -> None:
                 "backend": args.backend,
                 "raw_steps_per_s": round(raw, 1),
                 "loop_steps_per_s": round(loop, 1),
-                "ratio": round(loop / raw, 4),
+                "ratio": round(ratio, 4),
                 "control_hz": hz,
                 "repeats": args.repeats,
                 "peak_rss_mb": round(peak_rss_mb(), 1),

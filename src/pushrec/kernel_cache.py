@@ -21,7 +21,9 @@ import time
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
-KERNEL_MARK = b"@njit"  # how a source file that defines a compiled kernel is recognised
+# How a source file that is part of a compiled kernel is recognised: it defines one, or it
+# declares the external C functions kernels call (their signatures are compiled in).
+KERNEL_MARKS = (b"@njit", b"types.ExternalFunction(")
 PREFIX = "numba-"  # cache folders are PREFIX + digest
 # Another digest's folder is removed once untouched this long: a run started before an edit may
 # still be compiling into its own folder (numba does not survive its folder vanishing).
@@ -29,9 +31,13 @@ STALE_AFTER_S = 3600.0
 
 
 def kernel_sources(root: Path = PACKAGE) -> list[Path]:
-    """The source files under ``root`` that define a compiled kernel, in a fixed order."""
+    """The source files under ``root`` that are part of a compiled kernel, in a fixed order."""
     this = Path(__file__).resolve()
-    return [f for f in sorted(root.rglob("*.py")) if f != this and KERNEL_MARK in f.read_bytes()]
+    return [
+        f
+        for f in sorted(root.rglob("*.py"))
+        if f != this and any(mark in f.read_bytes() for mark in KERNEL_MARKS)
+    ]
 
 
 def kernel_digest(root: Path = PACKAGE) -> str:

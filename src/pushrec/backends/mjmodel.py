@@ -12,28 +12,39 @@ import numpy as np
 from numba import njit
 
 from pushrec import robot as rb
+from pushrec.backends import mjcall
 from pushrec.backends.base import Dynamics, FootState, RobotState
 from pushrec.fmath import matvec3
 
 Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
-_STATE_SIZE = 87  # floats ModelView.state gathers (see its _gather)
+_STATE_SIZE = 87  # floats ModelView.state gathers (see its _read_state)
 
 
 @njit(cache=True)
-def _gather(
+def _read_state(
+    m: int,
+    d: int,
+    site: int,
+    soles: np.ndarray,
     parts: tuple[np.ndarray, ...],
+    vel: np.ndarray,
     prev_com_vel: np.ndarray,
     prev_angmom: np.ndarray,
     inv_dt: float,
     out: np.ndarray,
 ) -> None:
-    """Copy ``parts`` end to end into ``out``, then the rates and the base's angular velocity.
+    """The state read of :meth:`ModelView.state`, after ``mj_step1``, into ``out``.
 
-    The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum (``out[6:9]``),
-    ``(now − prev)·inv_dt``, into the six floats after the parts (left as they are when
-    ``inv_dt`` is 0). Then the base's angular velocity in the world frame, ``R ω_local``
-    (the torso rotation ``out[39:48]`` times ``out[84:87]``).
+    MuJoCo's ``mj_subtreeVel`` and the soles' ``mj_objectVelocity`` (world frame) into
+    ``vel``; then ``parts`` copied end to end into ``out``, the rates and the base's angular
+    velocity. The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum
+    (``out[6:9]``), ``(now − prev)·inv_dt``, into the six floats after the parts (left as they
+    are when ``inv_dt`` is 0). Then the base's angular velocity in the world frame,
+    ``R ω_local`` (the torso rotation ``out[39:48]`` times ``out[84:87]``).
     """
+    mjcall.subtree_vel(m, d)
+    mjcall.object_velocity(m, d, site, soles[0], vel[0:6].ctypes.data, 0)
+    mjcall.object_velocity(m, d, site, soles[1], vel[6:12].ctypes.data, 0)
     k = 0
     for a in parts:
         for i in range(a.shape[0]):
@@ -44,6 +55,39 @@ def _gather(
             out[k + i] = (out[3 + i] - prev_com_vel[i]) * inv_dt
             out[k + 3 + i] = (out[6 + i] - prev_angmom[i]) * inv_dt
     matvec3(out[39:48].reshape((3, 3)), out[84:87], out[k + 6 : k + 9])
+
+
+@njit(cache=True)
+def _read_dynamics(
+    m: int,
+    d: int,
+    bodies: np.ndarray,
+    soles: np.ndarray,
+    site_xpos: np.ndarray,
+    mass: np.ndarray,
+    jac0: np.ndarray,
+    jac1: np.ndarray,
+    jd0: np.ndarray,
+    jd1: np.ndarray,
+    qfrc_bias: np.ndarray,
+    qfrc_passive: np.ndarray,
+    bias: np.ndarray,
+) -> None:
+    """MuJoCo's ``mj_fullM``, both soles' ``mj_jac`` and ``mj_jacDot``, and ``h``.
+
+    Sole ``k`` is site ``soles[k]`` (its centre ``site_xpos[soles[k]]``) on body ``bodies[k]``;
+    ``jac_k`` and ``jd_k`` take the linear rows, then the angular ones;
+    ``bias = qfrc_bias − qfrc_passive``.
+    """
+    mjcall.full_m(m, d, mass.ctypes.data)
+    p = site_xpos[soles[0]].ctypes.data
+    mjcall.jac(m, d, jac0[0:3].ctypes.data, jac0[3:6].ctypes.data, p, bodies[0])
+    mjcall.jac_dot(m, d, jd0[0:3].ctypes.data, jd0[3:6].ctypes.data, p, bodies[0])
+    p = site_xpos[soles[1]].ctypes.data
+    mjcall.jac(m, d, jac1[0:3].ctypes.data, jac1[3:6].ctypes.data, p, bodies[1])
+    mjcall.jac_dot(m, d, jd1[0:3].ctypes.data, jd1[3:6].ctypes.data, p, bodies[1])
+    for i in range(bias.shape[0]):
+        bias[i] = qfrc_bias[i] - qfrc_passive[i]
 
 
 def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
@@ -81,9 +125,11 @@ class ModelView:
         # The joints' qpos and qvel addresses as slices when contiguous (faster than indices).
         self.q_index: slice | np.ndarray = _as_slice(self.qadr)
         self.qd_index: slice | np.ndarray = _as_slice(self.vadr)
-        self._site = mujoco.mjtObj.mjOBJ_SITE
+        # The addresses the compiled reads pass to MuJoCo's C functions (see mjcall).
+        self._m, self._d = int(m._address), int(data._address)
+        self._site = int(mujoco.mjtObj.mjOBJ_SITE)
         self._sides = tuple(self.sole)
-        self._soles = tuple(self.sole[side] for side in self._sides)
+        self._soles = np.array([self.sole[side] for side in self._sides], dtype=np.int64)
         # What state() gathers, as views of the data's arrays (MjData never reallocates them);
         # the soles' (angular, linear) velocities are computed into _vel first.
         self._vel = np.empty(12)
@@ -108,15 +154,22 @@ class ModelView:
         nv = m.nv
         self._mass = np.empty((nv, nv))
         self._bias = np.empty(nv)
-        self._jd = np.empty((6, nv))
-        self._jd_rows = (self._jd[0:3], self._jd[3:6], d.qvel)
-        jac = {s: np.empty((6, nv)) for s in rb.SIDES}
-        jdv = {s: np.empty(6) for s in rb.SIDES}
-        self._jac_rows = tuple(
-            (d.site_xpos[self.sole[s]], self.foot_body[s], jac[s][0:3], jac[s][3:6], jdv[s])
-            for s in rb.SIDES
+        jac = {s: np.empty((6, nv)) for s in self._sides}
+        jdv = {s: np.empty(6) for s in self._sides}
+        self._jd = tuple(np.empty((6, nv)) for _ in self._sides)  # J̇ of each sole
+        self._jdv = tuple(jdv[s] for s in self._sides)
+        self._eom_args = (
+            np.array([self.foot_body[s] for s in self._sides], dtype=np.int64),
+            self._soles,
+            d.site_xpos,
+            self._mass,
+            *(jac[s] for s in self._sides),
+            *self._jd,
+            d.qfrc_bias,
+            d.qfrc_passive,
+            self._bias,
         )
-        self._qfrc_bias, self._qfrc_passive = d.qfrc_bias, d.qfrc_passive
+        self._qvel = d.qvel
         self._dynamics = Dynamics(
             mass_matrix=self._mass,
             bias=self._bias,
@@ -129,6 +182,45 @@ class ModelView:
         if sum(len(a) for a in self._gather) != _STATE_SIZE:
             raise RuntimeError("the state gather does not add up to _STATE_SIZE floats")
         self.reset_rates()
+        self._check_compiled_reads()
+
+    def _check_compiled_reads(self) -> None:
+        """Raise unless the compiled reads give the bindings' results to the bit.
+
+        The kernels call MuJoCo's C functions by the signatures of ``mjcall``; a MuJoCo
+        release that changed one fails here, not quietly. Checked on the data as it is, with
+        every joint moving (so that J̇ is not zero); the data's positions and velocities are
+        put back afterwards.
+        """
+        m, d = self.model, self.data
+        qpos, qvel = d.qpos.copy(), d.qvel.copy()
+        d.qvel[:] = 0.1 * np.arange(1, m.nv + 1)
+        mujoco.mj_forward(m, d)
+        self.dynamics()
+        buf, vel = np.empty(_STATE_SIZE + 9), np.empty(12)
+        _read_state(
+            self._m, self._d, self._site, self._soles, self._gather, self._vel, vel, vel, 0.0, buf
+        )
+        mass, lin, ang = np.empty_like(self._mass), np.empty((3, m.nv)), np.empty((3, m.nv))
+        mujoco.mj_fullM(m, d, mass)
+        same = np.array_equal(mass, self._mass)
+        for k, side in enumerate(self._sides):
+            point, body = d.site_xpos[self._soles[k]], self.foot_body[side]
+            mujoco.mj_jac(m, d, lin, ang, point, body)
+            same = same and np.array_equal(np.vstack([lin, ang]), self._dynamics.foot_jac[side])
+            mujoco.mj_jacDot(m, d, lin, ang, point, body)
+            same = same and np.array_equal(np.vstack([lin, ang]), self._jd[k])
+        mujoco.mj_subtreeVel(m, d)
+        for k in range(2):
+            mujoco.mj_objectVelocity(m, d, self._site, self._soles[k], vel[6 * k : 6 * k + 6], 0)
+        same = same and np.array_equal(vel, self._vel) and bool(np.any(self._jd[0]))
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        mujoco.mj_forward(m, d)
+        if not same:
+            raise RuntimeError(
+                f"MuJoCo {mujoco.__version__}: the compiled state read disagrees with the "
+                "bindings (a changed C signature? see pushrec.backends.mjcall)"
+            )
 
     def reset_rates(self) -> None:
         """Forget the previous sample (CoM acceleration and momentum rate restart at zero)."""
@@ -137,21 +229,17 @@ class ModelView:
 
     def state(self, t: float, contacts: Contacts, other_contact: bool) -> RobotState:
         """The robot's state at time ``t`` (rates by finite difference over the last sample)."""
-        m, d = self.model, self.data
-        mujoco.mj_subtreeVel(m, d)
-        vel, (s0, s1) = self._vel, self._soles
-        mujoco.mj_objectVelocity(m, d, self._site, s0, vel[0:6], 0)
-        mujoco.mj_objectVelocity(m, d, self._site, s1, vel[6:12], 0)
-        # One gather into a fresh buffer; the state's arrays are views of it. Its tail holds
-        # the CoM acceleration and the momentum rate over the last sample (finite differences)
-        # and the base's angular velocity in the world frame.
+        # One compiled read into a fresh buffer; the state's arrays are views of it. Its tail
+        # holds the CoM acceleration and the momentum rate over the last sample (finite
+        # differences) and the base's angular velocity in the world frame.
         buf = np.empty(_STATE_SIZE + 9)
-        prev = self._prev
+        prev, vel = self._prev, self._vel
+        args = self._m, self._d, self._site, self._soles, self._gather, vel
         if prev is not None and t > prev[0]:
-            _gather(self._gather, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
+            _read_state(*args, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
             self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 : _STATE_SIZE + 6])
         else:
-            _gather(self._gather, self._vel, self._vel, 0.0, buf)
+            _read_state(*args, vel, vel, 0.0, buf)
         com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         self._prev = (t, com_vel, angmom)
         (f0, cop0), (f1, cop1) = contacts[self._sides[0]], contacts[self._sides[1]]
@@ -187,12 +275,9 @@ class ModelView:
         The arrays are this view's buffers, refilled at every call: a :class:`Dynamics` holds
         for the state it was read at, until the next call (the control tick that reads it).
         """
-        m, d = self.model, self.data
-        mujoco.mj_fullM(m, d, self._mass)  # mj_fullM, mj_jac and mj_jacDot write every entry
-        jd_lin, jd_ang, qvel = self._jd_rows
-        for point, body, lin, ang, jdv in self._jac_rows:
-            mujoco.mj_jac(m, d, lin, ang, point, body)
-            mujoco.mj_jacDot(m, d, jd_lin, jd_ang, point, body)
-            np.dot(self._jd, qvel, out=jdv)  # the same BLAS call as matmul, with less overhead
-        np.subtract(self._qfrc_bias, self._qfrc_passive, out=self._bias)
+        # mj_fullM, mj_jac and mj_jacDot write every entry
+        _read_dynamics(self._m, self._d, *self._eom_args)
+        (jd0, jd1), (jdv0, jdv1), qvel = self._jd, self._jdv, self._qvel
+        np.dot(jd0, qvel, out=jdv0)  # J̇v: NumPy's BLAS call, as matmul's, with less overhead
+        np.dot(jd1, qvel, out=jdv1)
         return self._dynamics
