@@ -37,7 +37,7 @@ def _moving(model: mujoco.MjModel) -> mujoco.MjData:
 def test_the_compiled_reads_equal_the_bindings(model: mujoco.MjModel) -> None:
     d = _moving(model)
     view = ModelView(model, d)
-    state, dyn = view.state(0.0, {s: (0.0, np.zeros(3)) for s in rb.SIDES}, False), view.dynamics()
+    state, dyn = view.state(0.0, False), view.dynamics()
     mass = np.empty((model.nv, model.nv))
     mujoco.mj_fullM(model, d, mass)
     assert np.array_equal(dyn.mass_matrix, mass)

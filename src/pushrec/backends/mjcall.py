@@ -17,10 +17,12 @@ those of ``mujoco.h`` for the MuJoCo 3 releases ``pyproject.toml`` admits.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import llvmlite.binding as llvm
 import mujoco
 from numba import types
+from numba.extending import intrinsic
 
 
 def library_path() -> Path:
@@ -53,3 +55,19 @@ full_m = types.ExternalFunction("mj_fullM", types.void(_ptr, _ptr, _ptr))
 # void mj_jac(m, d, mjtNum* jacp, mjtNum* jacr, const mjtNum point[3], int body), and mj_jacDot
 jac = types.ExternalFunction("mj_jac", types.void(_ptr, _ptr, _ptr, _ptr, _ptr, _int))
 jac_dot = types.ExternalFunction("mj_jacDot", types.void(_ptr, _ptr, _ptr, _ptr, _ptr, _int))
+
+
+@intrinsic
+def float_pointer(typingctx: Any, address: Any) -> Any:
+    """The address (``uint64``) of a float64 buffer as a pointer, for ``numba.carray``.
+
+    For a kernel that reads arrays it is handed as addresses: one integer array instead of
+    many array arguments, each of which costs numba's dispatcher a type check per call. The
+    caller keeps the arrays alive.
+    """
+    sig = types.CPointer(types.float64)(types.uint64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+
+    return sig, codegen

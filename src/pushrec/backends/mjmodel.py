@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 from pushrec import robot as rb
 from pushrec.backends import mjcall
 from pushrec.backends.base import Dynamics, FootState, RobotState
 from pushrec.fmath import matvec3
 
-Contacts = dict[str, tuple[float, np.ndarray]]  # side → (normal force N, CoP world)
-_STATE_SIZE = 87  # floats ModelView.state gathers (see its _read_state)
+_STATE_SIZE = 95  # floats ModelView.state gathers (see its _read_state)
 
 
 @njit(cache=True)
@@ -26,7 +25,7 @@ def _read_state(
     d: int,
     site: int,
     soles: np.ndarray,
-    parts: tuple[np.ndarray, ...],
+    parts: np.ndarray,
     vel: np.ndarray,
     prev_com_vel: np.ndarray,
     prev_angmom: np.ndarray,
@@ -36,7 +35,8 @@ def _read_state(
     """The state read of :meth:`ModelView.state`, after ``mj_step1``, into ``out``.
 
     MuJoCo's ``mj_subtreeVel`` and the soles' ``mj_objectVelocity`` (world frame) into
-    ``vel``; then ``parts`` copied end to end into ``out``, the rates and the base's angular
+    ``vel``; then ``parts`` (rows of address, length: float64 buffers) copied end to end into
+    ``out``, the rates and the base's angular
     velocity. The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum
     (``out[6:9]``), ``(now − prev)·inv_dt``, into the six floats after the parts (left as they
     are when ``inv_dt`` is 0). Then the base's angular velocity in the world frame,
@@ -46,7 +46,8 @@ def _read_state(
     mjcall.object_velocity(m, d, site, soles[0], vel[0:6].ctypes.data, 0)
     mjcall.object_velocity(m, d, site, soles[1], vel[6:12].ctypes.data, 0)
     k = 0
-    for a in parts:
+    for j in range(parts.shape[0]):
+        a = carray(mjcall.float_pointer(parts[j, 0]), (parts[j, 1],))
         for i in range(a.shape[0]):
             out[k] = a[i]
             k += 1
@@ -133,6 +134,10 @@ class ModelView:
         # What state() gathers, as views of the data's arrays (MjData never reallocates them);
         # the soles' (angular, linear) velocities are computed into _vel first.
         self._vel = np.empty(12)
+        # The feet's contacts with the floor, per side of rb.SIDES: normal force (N), then the
+        # centre of pressure (world; zero when the foot carries no force). The backend writes
+        # them before each state read.
+        self.contacts = np.zeros((len(self._sides), 4))
         d, b, (s0, s1) = data, self.torso, self._soles
         self._gather = (
             d.subtree_com[b],  # 0: com
@@ -149,6 +154,7 @@ class ModelView:
             d.site_xmat[s1],
             self._vel,  # 72
             d.qvel[3:6],  # 84: base angular velocity, torso frame
+            self.contacts.reshape(-1),  # 87: normal force, CoP per foot (a view)
         )
         # What dynamics() fills, once: its buffers and the views of the data it reads.
         nv = m.nv
@@ -177,8 +183,12 @@ class ModelView:
             foot_jacdot_v=jdv,
             total_mass=self.total_mass,
         )
-        if any(a.base is None for a in self._gather if a is not self._vel):
+        if any(a.base is None for a in self._gather if a is not self._vel):  # views only
             raise RuntimeError("joint addresses are not contiguous: state() needs views")
+        if not all(a.flags.c_contiguous and a.dtype == np.float64 for a in self._gather):
+            raise RuntimeError("state() gathers contiguous float64 buffers only")
+        # ... handed to the compiled read by address (the views above keep them alive)
+        self._parts = np.array([(a.ctypes.data, a.size) for a in self._gather], dtype=np.uint64)
         if sum(len(a) for a in self._gather) != _STATE_SIZE:
             raise RuntimeError("the state gather does not add up to _STATE_SIZE floats")
         self.reset_rates()
@@ -199,7 +209,7 @@ class ModelView:
         self.dynamics()
         buf, vel = np.empty(_STATE_SIZE + 9), np.empty(12)
         _read_state(
-            self._m, self._d, self._site, self._soles, self._gather, self._vel, vel, vel, 0.0, buf
+            self._m, self._d, self._site, self._soles, self._parts, self._vel, vel, vel, 0.0, buf
         )
         mass, lin, ang = np.empty_like(self._mass), np.empty((3, m.nv)), np.empty((3, m.nv))
         mujoco.mj_fullM(m, d, mass)
@@ -227,14 +237,18 @@ class ModelView:
         self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
         self._acc = (np.zeros(3), np.zeros(3))
 
-    def state(self, t: float, contacts: Contacts, other_contact: bool) -> RobotState:
-        """The robot's state at time ``t`` (rates by finite difference over the last sample)."""
+    def state(self, t: float, other_contact: bool) -> RobotState:
+        """The robot's state at time ``t`` (rates by finite difference over the last sample).
+
+        The feet's contacts are those the backend last wrote into :attr:`contacts`;
+        ``other_contact``: whether a body other than a foot touches the floor.
+        """
         # One compiled read into a fresh buffer; the state's arrays are views of it. Its tail
         # holds the CoM acceleration and the momentum rate over the last sample (finite
         # differences) and the base's angular velocity in the world frame.
         buf = np.empty(_STATE_SIZE + 9)
         prev, vel = self._prev, self._vel
-        args = self._m, self._d, self._site, self._soles, self._gather, vel
+        args = self._m, self._d, self._site, self._soles, self._parts, vel
         if prev is not None and t > prev[0]:
             _read_state(*args, prev[1], prev[2], 1.0 / (t - prev[0]), buf)
             self._acc = (buf[_STATE_SIZE : _STATE_SIZE + 3], buf[_STATE_SIZE + 3 : _STATE_SIZE + 6])
@@ -242,16 +256,18 @@ class ModelView:
             _read_state(*args, vel, vel, 0.0, buf)
         com, com_vel, angmom = buf[0:3], buf[3:6], buf[6:9]
         self._prev = (t, com_vel, angmom)
-        (f0, cop0), (f1, cop1) = contacts[self._sides[0]], contacts[self._sides[1]]
+        f0, f1 = buf[87:95:4].tolist()
         pos0, pos1 = buf[48:51], buf[60:63]
         feet = {
             self._sides[0]: FootState.of(
-                pos0, buf[51:60].reshape(3, 3), buf[75:78], buf[72:75], f0, cop0 if f0 > 0 else pos0
+                pos0, buf[51:60].reshape(3, 3), buf[75:78], buf[72:75], f0,
+                buf[88:91] if f0 > 0 else pos0,
             ),
             self._sides[1]: FootState.of(
-                pos1, buf[63:72].reshape(3, 3), buf[81:84], buf[78:81], f1, cop1 if f1 > 0 else pos1
+                pos1, buf[63:72].reshape(3, 3), buf[81:84], buf[78:81], f1,
+                buf[92:95] if f1 > 0 else pos1,
             ),
-        }
+        }  # fmt: skip
         return RobotState.of(
             t,
             com,

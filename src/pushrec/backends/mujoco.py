@@ -139,7 +139,7 @@ class MujocoBackend(SimulatorClock):
         self._neg_limits = -self._limits
         self._ctrl = self.data.ctrl  # a view: the actuators' inputs
         self._fresh = False  # whether mj_step1 ran for the current qpos/qvel
-        self._contact = {s: (0.0, np.zeros(3)) for s in rb.SIDES}
+        self._contacts = self.view.contacts  # what _read_contacts writes, per rb.SIDES
         self._other_contact = False
         self._renderer: mujoco.Renderer | None = None
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -258,18 +258,15 @@ class MujocoBackend(SimulatorClock):
                 mujoco.mj_contactForce(m, d, i, f6)
                 force[i] = f6[0]
             addr = np.arange(d.ncon)
-        out = np.empty((2, 4))  # one row per side of rb.SIDES
         self._other_contact = _foot_contacts(
-            con.geom, con.pos, addr, force, self._floor, self._geom_lut, out
+            con.geom, con.pos, addr, force, self._floor, self._geom_lut, self._contacts
         )
-        (f0, f1), (s0, s1) = out[:, 0].tolist(), rb.SIDES
-        self._contact = {s0: (f0, out[0, 1:4]), s1: (f1, out[1, 1:4])}
 
     # --- reading ----------------------------------------------------------------------------
     def state(self) -> RobotState:
         """The robot's state at the current time (runs ``mj_step1`` if needed)."""
         self._ensure_fresh()
-        return self.view.state(self.time, self._contact, self._other_contact)
+        return self.view.state(self.time, self._other_contact)
 
     def dynamics(self) -> Dynamics:
         """Mass matrix, bias forces and sole Jacobians at the current state."""

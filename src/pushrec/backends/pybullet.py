@@ -30,7 +30,7 @@ from pushrec import robot as rb
 from pushrec import urdf
 from pushrec.backends import overlay
 from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
-from pushrec.backends.mjmodel import Contacts, ModelView
+from pushrec.backends.mjmodel import ModelView
 from pushrec.mjcf import compile_model
 
 RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
@@ -157,7 +157,7 @@ class PybulletBackend(SimulatorClock):
 
     def _after_reset(self, steps: int) -> None:
         self.steps = steps
-        self._period_contacts, self._period_other = self._contacts()
+        self._period_other = self._contacts()
         self._push = None
         self.view.reset_rates()
         self._synced_at = -1
@@ -226,10 +226,9 @@ class PybulletBackend(SimulatorClock):
         sums = {"left": (lf, lx, ly, lz), "right": (rf, rx, ry, rz)}
         # PyBullet's contacts are impulsive: report the period's mean force (and its CoP), so a
         # landing impulse inside the period is not missed by sampling only its last step.
-        self._period_contacts = {
-            side: (f / n, np.array([mx / f, my / f, mz / f]) if f > 1e-9 else np.zeros(3))
-            for side, (f, mx, my, mz) in sums.items()
-        }
+        for row, side in zip(self.view.contacts, rb.SIDES, strict=True):
+            f, mx, my, mz = sums[side]
+            row[:] = (f / n, mx / f, my / f, mz / f) if f > 1e-9 else (f / n, 0.0, 0.0, 0.0)
         self._period_other = other
 
     # --- reading ----------------------------------------------------------------------------
@@ -295,19 +294,19 @@ class PybulletBackend(SimulatorClock):
                 other = other or fn > 0.0
         return a0, a1, a2, a3, b0, b1, b2, b3, other
 
-    def _contacts(self) -> tuple[Contacts, bool]:
+    def _contacts(self) -> bool:
+        """This step's contacts into the view's :attr:`~ModelView.contacts`; other contact."""
         a0, a1, a2, a3, b0, b1, b2, b3, other = self._contact_sums()
         sums = {"left": (a0, a1, a2, a3), "right": (b0, b1, b2, b3)}
-        out = {
-            s: (fn, np.array([mx / fn, my / fn, mz / fn]) if fn > 1e-9 else np.zeros(3))
-            for s, (fn, mx, my, mz) in sums.items()
-        }
-        return out, other
+        for row, side in zip(self.view.contacts, rb.SIDES, strict=True):
+            fn, mx, my, mz = sums[side]
+            row[:] = (fn, mx / fn, my / fn, mz / fn) if fn > 1e-9 else (fn, 0.0, 0.0, 0.0)
+        return other
 
     def state(self) -> RobotState:
         """The robot's state now (PyBullet's, in the URDF frames)."""
         self._sync()
-        return self.view.state(self.time, self._period_contacts, self._period_other)
+        return self.view.state(self.time, self._period_other)
 
     def dynamics(self) -> Dynamics:
         """Equations of motion at PyBullet's current state (the MuJoCo-compiled model)."""
