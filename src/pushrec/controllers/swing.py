@@ -363,6 +363,8 @@ class SwingTrajectory:
         self._y = Quintic.plan(t0, self.t_travel, start[1:2], zero, zero, start[1:2])
         self._y_hold = self._y
         self._t_side = t0
+        self._asked: tuple[float, float] | None = None  # retarget's last target, and its spot
+        self._reached = self.target_xy
         self.retarget(t0, target_xy)
 
     @property
@@ -464,7 +466,10 @@ class SwingTrajectory:
 
     def retarget(self, t: float, target_xy: np.ndarray) -> None:
         """Move the landing point; the path stays smooth from the current desired state."""
-        target = self.reachable(target_xy)
+        asked = (float(target_xy[0]), float(target_xy[1]))
+        if asked != self._asked:  # reachable() is a function of the target only, once built
+            self._asked, self._reached = asked, self.reachable(target_xy)
+        target = self._reached
         (nx, ny), (ox, oy) = target.tolist(), self.target_xy.tolist()
         moved = max(abs(nx - ox), abs(ny - oy)) if ox == ox else 1.0  # NaN: no target yet
         if moved < self.retarget_tolerance or t >= self.t_travel:
