@@ -1,10 +1,20 @@
 """Reference results: numbers that a refactoring must leave unchanged.
 
-``python -m tests.reference --write`` regenerates ``tests/data/reference.json`` (do it only for a
-change that is *meant* to change results, and say so in the commit). ``test_reference.py``
-compares a fresh run with the file: the ``summary.json`` numbers of ``offline_smoke`` and
-``online_smoke`` (all but what depends on the cache or the clock) and a fixed set of single
-trials on both backends.
+``test_reference.py`` compares a fresh run with a reference file: the ``summary.json`` numbers
+of ``offline_smoke`` and ``online_smoke`` (all but what depends on the cache or the clock) and
+a fixed set of single trials on both backends.
+
+The numbers hold to the last bits on one kind of machine, not across kinds: NumPy's OpenBLAS
+picks its kernels by CPU (``SkylakeX``, ``Haswell``, ...), numba compiles the kernels for the
+host CPU, and a trial is chaotic enough that an ulp becomes another outcome. So a machine kind
+has its own file, ``tests/data/reference-<machine>.json`` (:func:`machine`: LLVM's name for the
+CPU and the BLAS kernel set), and a machine without one is held to ``tests/data/reference.json``,
+written on the first development machine.
+
+``python -m tests.reference --write`` writes this machine's file. Do it for a change that is
+*meant* to change results (and say so in the commit), or on a new kind of machine from a
+commit whose results are trusted (the fingerprints of ``tests.fingerprint`` unchanged across
+the change under test).
 """
 
 from __future__ import annotations
@@ -19,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
-FILE = HERE / "data" / "reference.json"
+FILE = HERE / "data" / "reference.json"  # the first development machine's (and the default)
 CONF = HERE.parent / "conf"
 # Keys that depend on the cache, the clock or the machine, not on the behaviour.
 VOLATILE = (".simulated", ".reused", ".retried", "wall_time_s", "wall_s")
@@ -96,6 +106,27 @@ def collect() -> dict[str, Any]:
     return json.loads(json.dumps(out, default=float))  # plain JSON values, as stored
 
 
+def machine() -> str:
+    """This machine's kind, as its floating point sees it: ``<LLVM CPU name>-<BLAS kernels>``."""
+    import llvmlite.binding as llvm
+    import numpy  # noqa: F401  # loads NumPy's BLAS, which threadpoolctl then finds
+    from threadpoolctl import threadpool_info
+
+    blas = [i.get("architecture") for i in threadpool_info() if i.get("user_api") == "blas"]
+    return f"{llvm.get_host_cpu_name()}-{blas[0] if blas and blas[0] else 'unknown'}"
+
+
+def machine_file() -> Path:
+    """Where this machine's own reference is kept (it may not exist)."""
+    return HERE / "data" / f"reference-{machine()}.json"
+
+
+def reference_file() -> Path:
+    """The reference this machine is held to: its own, else the default."""
+    own = machine_file()
+    return own if own.exists() else FILE
+
+
 def differences(
     want: Any, got: Any, path: str = "", *, rel: float = 1e-9, abs_: float = 1e-12
 ) -> list[str]:
@@ -132,15 +163,20 @@ def differences(
 def main() -> None:
     """Write (``--write``) or check the reference file."""
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--write", action="store_true", help="overwrite tests/data/reference.json")
+    ap.add_argument(
+        "--write", action="store_true", help="write this machine's tests/data/reference-*.json"
+    )
     args = ap.parse_args()
     got = collect()
     if args.write:
-        FILE.parent.mkdir(parents=True, exist_ok=True)
-        FILE.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
-        print(f"wrote {FILE.relative_to(HERE.parent)}")
+        out = machine_file()
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
+        print(f"wrote {out.relative_to(HERE.parent)}")
         return
-    diff = differences(json.loads(FILE.read_text()), got)
+    ref = reference_file()
+    diff = differences(json.loads(ref.read_text()), got)
+    print(f"{ref.relative_to(HERE.parent)} (machine {machine()}):")
     print("\n".join(diff) if diff else "reference: unchanged")
     sys.exit(1 if diff else 0)
 

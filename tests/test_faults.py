@@ -18,12 +18,12 @@ from tests import reference
 from tests.broken_learner import RaisingLearner
 from tests.conftest import pushrec
 
-ORDINARY = (250.0, 45.0)  # a push that stops, pinned in tests/data/reference.json
+ORDINARY = (250.0, 45.0)  # a push that stops, pinned in the reference (tests/reference.py)
 
 
 def _fresh_process_result(backend: str) -> dict:
     """The ordinary trial as a fresh process ran it (``python -m tests.reference --write``)."""
-    rows = json.loads(reference.FILE.read_text())[f"trials.{backend}"]
+    rows = json.loads(reference.reference_file().read_text())[f"trials.{backend}"]
     row = next(
         r for r in rows if (r["force"], r["angle_deg"]) == ORDINARY and not r["fixed_offset"]
     )

@@ -1,7 +1,7 @@
-"""Refactoring leaves results alone: a fresh run against ``tests/data/reference.json``.
+"""Refactoring leaves results alone: a fresh run against this machine's reference file.
 
-The reference was written before the redesign (``python -m tests.reference --write``); a change
-meant to alter results rewrites it in the same commit and says why.
+See :mod:`tests.reference`: each kind of machine has its own file (floats differ across CPUs),
+and a change meant to alter results rewrites it in the same commit and says why.
 """
 
 from __future__ import annotations
@@ -16,9 +16,28 @@ pytestmark = pytest.mark.slow
 
 
 def test_results_match_the_reference() -> None:
-    want = json.loads(reference.FILE.read_text())
+    ref = reference.reference_file()
+    want = json.loads(ref.read_text())
     diff = reference.differences(want, reference.collect())
-    assert not diff, "results changed:\n" + "\n".join(diff[:40])
+    own = ref != reference.FILE
+    assert not diff, (
+        f"results changed from {ref.name}"
+        + (
+            ""
+            if own
+            else f" (no reference of this machine's own, {reference.machine()}: if this kind "
+            "of machine rounds differently, write one with `python -m tests.reference --write` "
+            "from a commit whose results are trusted)"
+        )
+        + ":\n"
+        + "\n".join(diff[:40])
+    )
+
+
+def test_each_kind_of_machine_has_its_own_reference_file() -> None:
+    name = reference.machine_file().name
+    assert name.startswith("reference-") and name.endswith(".json")
+    assert reference.machine() in name and "/" not in reference.machine()
 
 
 def test_the_comparison_sees_a_changed_number() -> None:
