@@ -45,6 +45,20 @@ def test_the_digest_follows_the_kernel_sources_only(tmp_path: Path) -> None:
     assert kernel_digest(pkg) != first
 
 
+def test_a_file_of_external_functions_is_a_kernel_source(tmp_path: Path) -> None:
+    """A C signature that kernels call is compiled into them (pushrec.backends.mjcall)."""
+    pkg = _package(tmp_path, 1)
+    first = kernel_digest(pkg)
+    decl = 'from numba import types\nf = types.ExternalFunction("f", types.void({}))\n'
+    (pkg / "plain.py").write_text(decl.format("types.intc"))
+    assert "plain.py" in [p.name for p in kernel_cache.kernel_sources(pkg)]
+    second = kernel_digest(pkg)
+    assert second != first
+    (pkg / "plain.py").write_text(decl.format("types.int64"))
+    assert kernel_digest(pkg) != second
+    assert "mjcall.py" in [p.name for p in kernel_cache.kernel_sources()]
+
+
 def test_the_package_kernels_cache_in_the_digest_folder() -> None:
     from pushrec.controllers import wholebody
 

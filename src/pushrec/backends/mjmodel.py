@@ -34,13 +34,12 @@ def _read_state(
 ) -> None:
     """The state read of :meth:`ModelView.state`, after ``mj_step1``, into ``out``.
 
-    MuJoCo's ``mj_subtreeVel`` and the soles' ``mj_objectVelocity`` (world frame) into
-    ``vel``; then ``parts`` (rows of address, length: float64 buffers) copied end to end into
-    ``out``, the rates and the base's angular
-    velocity. The rates: of the CoM velocity (``out[3:6]``) and of the angular momentum
-    (``out[6:9]``), ``(now − prev)·inv_dt``, into the six floats after the parts (left as they
-    are when ``inv_dt`` is 0). Then the base's angular velocity in the world frame,
-    ``R ω_local`` (the torso rotation ``out[39:48]`` times ``out[84:87]``).
+    First MuJoCo's ``mj_subtreeVel``, and the soles' ``mj_objectVelocity`` (world frame) into
+    ``vel``. Then the buffers ``parts`` names (rows of address and length, float64) copied end
+    to end into ``out``, and after them the rates: of the CoM velocity (``out[3:6]``) and of
+    the angular momentum (``out[6:9]``), ``(now − prev)·inv_dt`` (left as they are when
+    ``inv_dt`` is 0). Last the base's angular velocity in the world frame, ``R ω_local`` (the
+    torso rotation ``out[39:48]`` times ``out[84:87]``).
     """
     mjcall.subtree_vel(m, d)
     mjcall.object_velocity(m, d, site, soles[0], vel[0:6].ctypes.data, 0)
