@@ -223,12 +223,9 @@ class PybulletBackend(SimulatorClock):
             rx += b0 * cx
             ry += b0 * cy
             rz += b0 * cz
-        sums = {"left": (lf, lx, ly, lz), "right": (rf, rx, ry, rz)}
         # PyBullet's contacts are impulsive: report the period's mean force (and its CoP), so a
         # landing impulse inside the period is not missed by sampling only its last step.
-        for row, side in zip(self.view.contacts, rb.SIDES, strict=True):
-            f, mx, my, mz = sums[side]
-            row[:] = (f / n, mx / f, my / f, mz / f) if f > 1e-9 else (f / n, 0.0, 0.0, 0.0)
+        self._write_contacts({"left": (lf, lx, ly, lz), "right": (rf, rx, ry, rz)}, n)
         self._period_other = other
 
     # --- reading ----------------------------------------------------------------------------
@@ -297,11 +294,17 @@ class PybulletBackend(SimulatorClock):
     def _contacts(self) -> bool:
         """This step's contacts into the view's :attr:`~ModelView.contacts`; other contact."""
         a0, a1, a2, a3, b0, b1, b2, b3, other = self._contact_sums()
-        sums = {"left": (a0, a1, a2, a3), "right": (b0, b1, b2, b3)}
-        for row, side in zip(self.view.contacts, rb.SIDES, strict=True):
-            fn, mx, my, mz = sums[side]
-            row[:] = (fn, mx / fn, my / fn, mz / fn) if fn > 1e-9 else (fn, 0.0, 0.0, 0.0)
+        self._write_contacts({"left": (a0, a1, a2, a3), "right": (b0, b1, b2, b3)}, 1)
         return other
+
+    def _write_contacts(self, sums: dict[str, tuple[float, float, float, float]], n: int) -> None:
+        """Per foot ``Σ fₙ, Σ fₙ·x, Σ fₙ·y, Σ fₙ·z`` over ``n`` steps into the view's contacts.
+
+        The mean normal force and the centre of pressure (zero where the foot carries none).
+        """
+        for row, side in zip(self.view.contacts, rb.SIDES, strict=True):
+            f, mx, my, mz = sums[side]
+            row[:] = (f / n, mx / f, my / f, mz / f) if f > 1e-9 else (f / n, 0.0, 0.0, 0.0)
 
     def state(self) -> RobotState:
         """The robot's state now (PyBullet's, in the URDF frames)."""
