@@ -7,6 +7,10 @@ from the settled initial state. Trial loop: ``Simulation.run`` on a fixed set of
 the default controller and control rate. Each trial is followed at once by raw physics of the
 same number of steps, and the ratio is taken per pass over the pushes (its median over the
 passes), so that a machine whose speed drifts between seconds does not move the ratio.
+Every trial is simulated from the settled state (``Simulation(cfg, checkpoints=False)``):
+this bench times the loop per physics step it runs. Starting trials from the copy of their
+common beginning (the default) saves steps, not time per step; ``bench/sweep_speed.py`` and
+the wall times of the README measure that.
 Prints a table, then one JSON line.
 """
 
@@ -211,7 +215,7 @@ def main() -> None:
     register()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"backend={args.backend}", *args.overrides])
-    sim = Simulation(cfg)
+    sim = Simulation(cfg, checkpoints=False)
     paired_pass(sim)  # warm-up: the kernels loaded, the caches filled
     loops, raws, ratios = [], [], []
     steps, outcomes = 0, {}

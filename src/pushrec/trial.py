@@ -11,8 +11,11 @@ rules (:mod:`pushrec.outcome`) look at the state and the phase the control syste
 
 from __future__ import annotations
 
+import copy
+import math
 import traceback
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from hydra.utils import instantiate
@@ -47,10 +50,15 @@ class Simulation:
     Args:
         cfg: the composed config (``robot``, ``backend``, ``controller``, ``trial``,
             ``stopped``, ``measures``, ``step``).
+        checkpoints: start each trial from an exact copy of the part every trial shares,
+            up to the push (:meth:`_before_push`), where the backend can copy itself exactly;
+            False: simulate every trial from the settled state. The results are the same.
     """
 
-    def __init__(self, cfg: DictConfig) -> None:
+    def __init__(self, cfg: DictConfig, *, checkpoints: bool = True) -> None:
         self.cfg = cfg
+        self.checkpoints = checkpoints
+        self._prefixes: dict[bool, _BeforePush | None] = {}
         self.desc = rb.describe(to_schema(cfg.robot, RobotConfig))
         self.ctrl = ctrl = to_schema(cfg.controller, ControllerConfig)
         self.kin = Kinematics(self.desc)
@@ -66,16 +74,17 @@ class Simulation:
             )
         self.initial = self._settle()
 
-    def control_systems(
+    def calculator(
         self, offset: tuple[float, float] | None, learner: Learner | None
-    ) -> CaptureStep:
-        """Fresh control systems for one trial: a fixed step ``offset``, or the ``learner``'s.
+    ) -> StepLocationCalculator:
+        """The Desired Step Location Calculator of one trial.
 
-        Without either (and without ``step.offset``) the step goes to the LIPM point itself.
+        Its offset is the fixed ``offset``, or the ``learner``'s; without either (and without
+        ``step.offset``) the step goes to the LIPM point itself.
         """
         st = self.cfg.step
         fixed = offset if offset is not None else st.offset
-        calculator = StepLocationCalculator(
+        return StepLocationCalculator(
             learner=learner if learner is not None else NoOffset(),
             fixed_offset=None if fixed is None else np.asarray(fixed, dtype=float),
             query=st.query,
@@ -84,6 +93,14 @@ class Simulation:
             gravity=self.ctrl.gravity,
             follow_up=st.follow_up,
         )
+
+    def control_systems(
+        self, offset: tuple[float, float] | None, learner: Learner | None
+    ) -> CaptureStep:
+        """Fresh control systems for one trial, with :meth:`calculator`'s calculator."""
+        return self._capture_step(self.calculator(offset, learner))
+
+    def _capture_step(self, calculator: StepLocationCalculator) -> CaptureStep:
         hold = np.array([0.0, 0.0, self.trial_cfg.lift_height]) + self._hold_xy
         return CaptureStep(
             self.ctrl,
@@ -159,26 +176,78 @@ class Simulation:
             msg = f"{type(exc).__name__}: {exc}"
             return TrialResult(outcome="error", message=msg + "\n" + traceback.format_exc(limit=3))
 
-    def _run(
-        self, spec: TrialSpec, learner: Learner | None, observer: Observer | None
-    ) -> TrialResult:
-        be, tr = self.backend, self.trial_cfg
+    def _begin(self, record: bool, control: CaptureStep) -> _Trial:
+        """A trial at its start: the settled state restored, nothing recorded yet."""
+        be = self.backend
         be.restore(self.initial)
-        t0 = be.time
-        if spec.push.force > 0:
-            point = np.asarray(self.desc.link(rb.TORSO).com) + np.asarray(spec.push.point)
-            be.schedule_push(Push(spec.push.vector, point, t0 + tr.push_start, spec.push.duration))
-        control = self.control_systems(spec.offset, learner)
         rules = EndRules(
-            tr,
+            self.trial_cfg,
             self.stopped,
             lipm_height=float(self.cfg.measures.lipm_height),
             gravity=self.ctrl.gravity,
             torso_com=np.asarray(self.desc.link(rb.TORSO).com),
-            t_end=t0 + tr.duration,
+            t_end=be.time + self.trial_cfg.duration,
         )
-        recorder = TrialRecorder(t0, timeseries=spec.record, torque_limits=be.torque_limits)
-        while True:
+        recorder = TrialRecorder(be.time, timeseries=record, torque_limits=be.torque_limits)
+        return _Trial(control, rules, recorder, tick=0)
+
+    def _before_push(self, record: bool) -> _BeforePush | None:
+        """Every trial's common beginning, up to the control tick in which the push starts.
+
+        Until then no trial differs from another: the push has not acted and the calculator
+        (the only part that knows the offset or the learner) has not been asked. It is run
+        once, with a placeholder calculator, and kept as the backend's exact
+        :meth:`~pushrec.backends.base.Backend.checkpoint` and a copy of the trial's objects;
+        each trial then starts from a copy of it, its own calculator put in the placeholder's
+        place, and gives the floats it would have given from the settled state. None when the
+        backend has no exact checkpoints.
+        """
+        if record not in self._prefixes:
+            placeholder = self.calculator((0.0, 0.0), None)
+            control = self._capture_step(placeholder)
+            trial = self._begin(record, control)
+            push_tick = math.floor(self.trial_cfg.push_start / self.control_period + 1e-9)
+            ended = self._ticks(trial, None, stop_tick=push_tick)
+            point = self.backend.checkpoint()
+            usable = ended is None and control.decision_time is None and point is not None
+            memo = self._shared()
+            memo[id(placeholder)] = placeholder  # kept as it is: each trial puts its own there
+            self._prefixes[record] = (
+                _BeforePush(point, copy.deepcopy(trial, memo), placeholder) if usable else None
+            )
+        return self._prefixes[record]
+
+    def _shared(self) -> dict[int, object]:
+        """A deep-copy memo that shares what a trial never changes (its configs, kinematics)."""
+        keep = (self.ctrl, self.kin, self.trial_cfg, self.stopped, self.desc)
+        return {id(x): x for x in keep}
+
+    def _run(
+        self, spec: TrialSpec, learner: Learner | None, observer: Observer | None
+    ) -> TrialResult:
+        be, tr = self.backend, self.trial_cfg
+        start = self._before_push(spec.record) if observer is None and self.checkpoints else None
+        if start is None:
+            trial = self._begin(spec.record, self.control_systems(spec.offset, learner))
+        else:
+            be.resume(start.point)
+            memo = self._shared()
+            memo[id(start.placeholder)] = self.calculator(spec.offset, learner)
+            trial = copy.deepcopy(start.trial, memo)
+        t0 = trial.recorder.t0
+        if spec.push.force > 0:
+            point = np.asarray(self.desc.link(rb.TORSO).com) + np.asarray(spec.push.point)
+            be.schedule_push(Push(spec.push.vector, point, t0 + tr.push_start, spec.push.duration))
+        result = self._ticks(trial, observer)
+        assert result is not None
+        return result
+
+    def _ticks(
+        self, trial: _Trial, observer: Observer | None, stop_tick: int | None = None
+    ) -> TrialResult | None:
+        """Control ticks until an end rule fires (its result) or ``stop_tick`` (None)."""
+        be, control, rules, recorder = self.backend, trial.control, trial.rules, trial.recorder
+        while trial.tick != stop_tick:
             s = be.state()
             warnings = be.warnings() if be.unstable() else None
             outcome = rules.check(
@@ -196,3 +265,24 @@ class Simulation:
                 q = control.current_query
                 observer(s, q.desired if q else None)
             be.step(tau, self.decimation)
+            trial.tick += 1
+        return None
+
+
+@dataclass
+class _Trial:
+    """A trial under way: its control systems, end rules, recorder and control ticks done."""
+
+    control: CaptureStep
+    rules: EndRules
+    recorder: TrialRecorder
+    tick: int
+
+
+@dataclass(frozen=True)
+class _BeforePush:
+    """:meth:`Simulation._before_push`: the backend's checkpoint and the trial's objects."""
+
+    point: object
+    trial: _Trial
+    placeholder: StepLocationCalculator

@@ -159,6 +159,19 @@ class Backend(Protocol):
         """Return to a snapshot; removes any scheduled push."""
         ...
 
+    def checkpoint(self) -> object | None:
+        """An exact copy of the simulator mid-trial, for :meth:`resume`; None if it has none.
+
+        Unlike :meth:`snapshot`, resuming from it must give, step for step, the floats the
+        simulator would have given had it gone on (every solver cache and derived quantity
+        included), so that a trial may start from a copy of another's common beginning.
+        """
+        ...
+
+    def resume(self, point: object) -> None:
+        """Return to a :meth:`checkpoint`'s state exactly (the push it had scheduled too)."""
+        ...
+
     def schedule_push(self, push: Push | None) -> None:
         """Apply ``push`` during its window only (``None`` clears it)."""
         ...

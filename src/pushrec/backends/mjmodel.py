@@ -236,6 +236,14 @@ class ModelView:
         self._prev: tuple[float, np.ndarray, np.ndarray] | None = None
         self._acc = (np.zeros(3), np.zeros(3))
 
+    def rates(self) -> tuple[object, ...]:
+        """The previous sample the finite-difference rates use (for a checkpoint)."""
+        return (self._prev, self._acc)
+
+    def set_rates(self, rates: tuple[object, ...]) -> None:
+        """Return to :meth:`rates`' sample (its arrays are never written again)."""
+        self._prev, self._acc = rates  # type: ignore[assignment]
+
     def state(self, t: float, other_contact: bool) -> RobotState:
         """The robot's state at time ``t`` (rates by finite difference over the last sample).
 

@@ -11,12 +11,14 @@ them close to the period's mean).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import mujoco
 import numpy as np
 from numba import njit
 
 from pushrec import robot as rb
-from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
+from pushrec.backends.base import Dynamics, Push, RobotState, SimulatorClock
 from pushrec.backends.mjmodel import ModelView
 from pushrec.mjcf import compile_model
 
@@ -61,6 +63,21 @@ def _foot_contacts(
         for j in range(1, 4):
             out[k, j] = sums[k, j] / fn if fn > 1e-9 else 0.0
     return other
+
+
+@dataclass(frozen=True)
+class _Checkpoint:
+    """:meth:`MujocoBackend.checkpoint`: MuJoCo's data and what the wrapper keeps beside it."""
+
+    data: mujoco.MjData
+    steps: int
+    fresh: bool
+    push: Push | None
+    push_steps: tuple[int, int]
+    pushing: bool
+    other_contact: bool
+    contacts: np.ndarray
+    rates: tuple[object, ...]
 
 
 @njit(cache=True)
@@ -189,6 +206,35 @@ class MujocoBackend(SimulatorClock):
             self.data.warning[i].number = round(counters[2 * i])
             self.data.warning[i].lastinfo = round(counters[2 * i + 1])
         self._after_reset(round(snap[-1]))
+
+    def checkpoint(self) -> _Checkpoint:
+        """A copy of the whole ``MjData`` (``mj_copyData``) and of this wrapper's own state."""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        return _Checkpoint(
+            data=data,
+            steps=self.steps,
+            fresh=self._fresh,
+            push=self._push,
+            push_steps=self._push_steps,
+            pushing=self._pushing,
+            other_contact=self._other_contact,
+            contacts=self._contacts.copy(),
+            rates=self.view.rates(),
+        )
+
+    def resume(self, point: object) -> None:
+        """Copy a :meth:`checkpoint` back into this ``MjData``.
+
+        Its buffers stay where they are: the compiled reads hold their addresses.
+        """
+        assert isinstance(point, _Checkpoint)
+        mujoco.mj_copyData(self.data, self.model, point.data)
+        self.steps, self._fresh = point.steps, point.fresh
+        self._push, self._push_steps, self._pushing = point.push, point.push_steps, point.pushing
+        self._other_contact = point.other_contact
+        self._contacts[:] = point.contacts
+        self.view.set_rates(point.rates)
 
     # --- stepping ---------------------------------------------------------------------------
     def _ensure_fresh(self) -> None:

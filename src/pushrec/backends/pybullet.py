@@ -184,6 +184,14 @@ class PybulletBackend(SimulatorClock):
         self.client.restoreState(fileName=str(self._snapshot_file(round(snap[0]))))
         self._after_reset(round(snap[1]))
 
+    def checkpoint(self) -> None:
+        """None: PyBullet's saved states do not resume exactly (see :meth:`restore`)."""
+        return None
+
+    def resume(self, point: object) -> None:
+        """Not offered: :meth:`checkpoint` gives none."""
+        raise NotImplementedError("PyBullet backend: no exact checkpoints")
+
     # --- stepping ---------------------------------------------------------------------------
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
