@@ -179,7 +179,7 @@ def test_online_experiment_with_an_offline_learner_fails_before_any_trial(
     def no_trials(*args: Any, **kw: Any) -> None:
         raise AssertionError("a trial was started before the learner was checked")
 
-    monkeypatch.setattr(online, "SequentialSweep", no_trials)
+    monkeypatch.setattr(online, "LearningSweep", no_trials)
     monkeypatch.setattr(online, "map_configured", no_trials)
     cfg = compose_cfg("experiment=online_smoke", "learner=cubic", "cache.enabled=false")
     with pytest.raises(ValueError, match=r"experiment=online needs .*on-line.*learner=cubic"):

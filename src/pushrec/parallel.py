@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 import sys
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,7 +31,7 @@ from tqdm import tqdm
 
 from pushrec.cluster import open_engine
 from pushrec.learners.base import Learner
-from pushrec.records import TrialResult, TrialSpec
+from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, physics_fingerprint, trial_key
 from pushrec.trial import Simulation
 
@@ -246,37 +246,144 @@ def map_configured(
     )
 
 
-class SequentialSweep:
-    """Trials one at a time in this process, through the same store as :func:`map_trials`.
+class LearningSweep:
+    """The on-line learning phase: in order, each trial with the learner as the last left it.
 
-    For the on-line learning phase, whose every trial needs the learner as the previous trial
-    left it. ``simulated``, ``reused`` and ``retried`` count as :class:`Sweep` does.
+    On one worker (``parallel.n_jobs=1``) the trials run one after the other in this process.
+    On ``n`` it runs the next ``n`` trials at once, every one with the learner as it is now
+    (the first in this process, the others on ``n − 1`` worker processes), and hands their
+    results over in order for as long as the learner stays as it was: the first result after
+    which the caller's update changed the learner (its ``fingerprint``: an update after a
+    failure) ends the round; the trials after it are dropped, unwaited for, and run again
+    with the learner as it now is. A result handed over is the one a sequential sweep gives
+    (the same trial, learner state and config), so the results do not depend on the number
+    of workers. ``discarded`` counts the trials dropped; ``simulated``, ``reused`` and
+    ``retried`` count the results handed over, as :class:`Sweep` does.
+
+    The workers are loky's processes, or the Dask cluster of ``parallel=dask``; trials are
+    sent to them one by one as futures (joblib's ``Parallel`` waits about 10 ms per call for
+    its results, a third of a trial).
 
     Args:
-        cfg: the composed config.
+        cfg: the composed config (``parallel`` sets the workers).
         store: the results store, or None.
+        fingerprint: the learner's state as a string (:func:`pushrec.learners.base.fingerprint`).
     """
 
-    def __init__(self, cfg: DictConfig, store: TrialStore | None) -> None:
-        self.sim = Simulation(cfg)
-        self.store = store
-        self.fingerprint = physics_fingerprint(cfg)
-        self.simulated = self.reused = self.retried = 0
+    def __init__(
+        self, cfg: DictConfig, store: TrialStore | None, fingerprint: Callable[[Learner], str]
+    ) -> None:
+        from joblib import effective_n_jobs
 
-    def run(self, spec: TrialSpec, learner: Learner | None) -> TrialResult:
-        """The trial's stored result, or a fresh one (then stored)."""
-        key = trial_key(spec, self.fingerprint)
-        found, errors = _lookup(self.store, [key])
-        if key in found:
+        self.cfg, self.store, self.fingerprint = cfg, store, fingerprint
+        self.width = max(1, int(effective_n_jobs(int(cfg.parallel.n_jobs))))
+        self.simulated = self.reused = self.retried = self.discarded = 0
+        self._sim = Simulation(cfg)  # the first trial of each round runs here
+
+    def results(
+        self, pushes: Sequence[PushSpec], learner: Learner
+    ) -> Iterator[tuple[TrialSpec, TrialResult]]:
+        """Each push's trial and result, in order; update ``learner`` before asking for the next."""
+        physics = physics_fingerprint(self.cfg)
+        plain = OmegaConf.to_container(self.cfg, resolve=True)
+        i = 0
+        with open_engine(self.cfg.parallel) as engine:
+            submit = _submitter(engine, self.width - 1)
+            while i < len(pushes):
+                key = self.fingerprint(learner)
+                specs = [
+                    TrialSpec(push=p, offset=None, learner_key=key)
+                    for p in pushes[i : i + self.width]
+                ]
+                jobs = self._start(specs, physics, plain, learner, submit)
+                for k, job in enumerate(jobs):
+                    result = self._take(job)
+                    i += 1
+                    yield job.spec, result
+                    if self.fingerprint(learner) != key:
+                        for dropped in jobs[k + 1 :]:
+                            if dropped.future is not None:
+                                dropped.future.cancel()  # if it has not started yet
+                            self.discarded += not dropped.stored
+                        break
+
+    def _start(
+        self,
+        specs: list[TrialSpec],
+        physics: str,
+        plain: Any,
+        learner: Learner,
+        submit: Callable[..., Any] | None,
+    ) -> list[_Pending]:
+        """A round, started: stored results looked up, the others sent out.
+
+        All but the first go to the workers; the first then runs here.
+        """
+        keys = [trial_key(s, physics) for s in specs]
+        found, errors = _lookup(self.store, keys)
+        jobs = [
+            _Pending(s, k, found.get(k), stored=k in found, retried=k in errors)
+            for s, k in zip(specs, keys, strict=True)
+        ]
+        todo = [j for j in jobs if not j.stored]
+        if todo:
+            ahead = todo[1:] if submit is not None else []
+            assert len(ahead) == len(todo) - 1, "more trials in a round than workers"
+            for job in ahead:
+                job.future = submit(run_batch, plain, physics, [job.spec], learner)  # type: ignore[misc]
+            todo[0].result = self._sim.run(todo[0].spec, learner=learner)
+        return jobs
+
+    def _take(self, job: _Pending) -> TrialResult:
+        """A started trial's result (waited for if a worker runs it; stored if simulated)."""
+        if job.future is not None:
+            try:
+                job.result = job.future.result()[0]
+            except Exception as exc:
+                if not worker_lost(exc):
+                    raise
+                where = self.store.path if self.store is not None else None
+                msg = lost_message("learn", exc, [job.spec], [0], 1, where)
+                raise SweepInterrupted(msg) from exc
+        assert job.result is not None
+        if job.stored:
             self.reused += 1
-            return found[key]
-        self.retried += len(errors)
-        result = self.sim.run(spec, learner=learner)
-        self.simulated += 1
-        if self.store is not None:
-            self.store.put_many([(key, result)])
-        return result
+        else:
+            self.simulated += 1
+            self.retried += job.retried
+            if self.store is not None:
+                self.store.put_many([(job.key, job.result)])
+        return job.result
 
     def close(self) -> None:
-        """Release the simulation."""
-        self.sim.close()
+        """Release this process's simulation."""
+        self._sim.close()
+
+
+@dataclass
+class _Pending:
+    """A trial of a :class:`LearningSweep` round: its result once known, or its future."""
+
+    spec: TrialSpec
+    key: str
+    result: TrialResult | None
+    future: Any = None  # a worker's, until its result is taken
+    stored: bool = False  # the result came from the store
+    retried: bool = False  # the store held an error for this trial
+
+
+def _submitter(engine: Any, workers: int) -> Callable[..., Any] | None:
+    """``submit(fn, *args) -> future`` on ``workers`` worker processes (None for none)."""
+    if workers < 1:
+        return None
+    client = getattr(engine, "client", None)
+    if client is None and engine.active():  # an engine the run opened: joblib's backend has it
+        from joblib.parallel import get_active_backend
+
+        client = getattr(get_active_backend()[0], "client", None)
+    if client is not None:  # parallel=dask: the run's cluster
+        return lambda fn, *args: client.submit(fn, *args, pure=False)
+    from joblib.executor import get_memmapping_executor
+
+    # joblib's own reusable pool (the sweeps' workers, resized), not a second one beside it
+    return get_memmapping_executor(workers).submit

@@ -1,11 +1,13 @@
 """``experiment=online``: learning capture points from a stream of random pushes (§IV-C, §V-B).
 
 Three phases: ``pre`` (learning off), ``learn`` (learning on: every trial is followed by the
-learner's ``update``, sequentially, as on a robot), ``post`` (learning off, the same pushes as
+learner's ``update``, in order, as on a robot), ``post`` (learning off, the same pushes as
 ``pre``). The frozen phases are sweeps on all workers (:func:`pushrec.parallel.map_configured`),
-the learning phase a sequential one (:class:`pushrec.parallel.SequentialSweep`); every trial
-goes through the results store, keyed by the learner's state, so a different memory is never
-served a cached trial and an interrupted stream resumes.
+the learning phase goes in order (:class:`pushrec.parallel.LearningSweep`: each trial with the
+learner as the one before left it; the next trials run ahead on the other workers and are kept
+while no update changes the learner); every trial goes through the results store, keyed by
+the learner's state, so a different memory is never served a cached trial and an interrupted
+stream resumes.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pushrec import plots
 from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import OnlineLearner, build, fingerprint, require, save_learner
 from pushrec.learners.rbf import RbfMemory
-from pushrec.parallel import SequentialSweep, Sweep, map_configured
+from pushrec.parallel import LearningSweep, Sweep, map_configured
 from pushrec.protocols import streams
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
@@ -36,24 +38,27 @@ def _learning_phase(
     pushes: list[PushSpec],
     store: TrialStore | None,
     snapshots: list[int],
-) -> tuple[list[TrialResult], dict[int, Any], SequentialSweep]:
-    """Sequential trials with updates; memory copies after the snapshot counts."""
+) -> tuple[list[TrialResult], dict[int, Any], LearningSweep]:
+    """Trials in order, the learner updated after each; memory copies at the snapshot counts.
+
+    On every worker: :class:`~pushrec.parallel.LearningSweep`.
+    """
     from tqdm import tqdm
 
-    sweep = SequentialSweep(cfg, store)
+    sweep = LearningSweep(cfg, store, fingerprint)
     results, shots, falls = [], {}, 0
-    bar = tqdm(pushes, desc="learn", unit="trial", dynamic_ncols=True)
+    bar = tqdm(total=len(pushes), desc="learn", unit="trial", dynamic_ncols=True)
     try:
-        for i, p in enumerate(bar, start=1):
-            spec = TrialSpec(push=p, offset=None, learner_key=fingerprint(learner))
-            r = sweep.run(spec, learner)
+        for i, (_, r) in enumerate(sweep.results(pushes, learner), start=1):
             learner.update(r)
             results.append(r)
             falls += r.outcome != "stopped"
             if i in snapshots and isinstance(learner, RbfMemory):
                 shots[i] = np.array(learner.weights, copy=True)
-            bar.set_postfix(failures=falls)
+            bar.update()
+            bar.set_postfix(failures=falls, discarded=sweep.discarded)
     finally:
+        bar.close()
         sweep.close()
     return results, shots, sweep
 
@@ -133,7 +138,7 @@ def _summary(
     cfg: DictConfig,
     pre: Sweep,
     learn: list[TrialResult],
-    learning: SequentialSweep,
+    learning: LearningSweep,
     post: Sweep,
     learner: Any,
     wall: float,
@@ -154,6 +159,7 @@ def _summary(
         "learning.errors": sum(r.outcome == "error" for r in learn),
         "learning.reused": learning.reused,
         "learning.retried": learning.retried,
+        "learning.discarded": learning.discarded,
         "post.trials": len(post.results),
         "post.success_rate": _rate(post.results),
         "post.simulated": post.simulated,
