@@ -61,7 +61,9 @@ class PhysicsAudit:
     the largest force given to a PyBullet position or velocity motor (restoring a snapshot
     switches the default motors off, with force 0);
     ``impulse`` (3,) the time integral of floor contact force + push; ``duration`` the time
-    the audit saw.
+    the audit saw. While it is on, trials run from the settled state, every tick (no start
+    from the copy of the ticks before the push, ``Simulation.checkpoints``): it sees every
+    physics step of the trial.
     """
 
     def __init__(self, sim: Simulation, window: tuple[float, float]) -> None:
@@ -75,6 +77,7 @@ class PhysicsAudit:
         self.duration = 0.0
         be = sim.backend
         self._orig = be.step
+        self._checkpoints, sim.checkpoints = sim.checkpoints, False
         self._mujoco = isinstance(be, MujocoBackend)
         limits = be.torque_limits
         dt = be.timestep
@@ -124,5 +127,6 @@ class PhysicsAudit:
         """Give the backend its own step and client back."""
         be = self.sim.backend
         be.step = self._orig  # type: ignore[method-assign]
+        self.sim.checkpoints = self._checkpoints
         if not self._mujoco:
             be.client = self._client  # type: ignore[attr-defined]

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from pushrec.config import OnlineProtocolConfig, to_schema
@@ -21,10 +20,13 @@ def _learn(cfg, pushes, store: TrialStore | None) -> tuple[LearningSweep, list, 
     learner = build(cfg.learner)
     sweep = LearningSweep(cfg, store, fingerprint)
     results = []
-    for spec, r in sweep.results(pushes, learner):
-        assert spec.learner_key == fingerprint(learner)  # the learner as the last trial left it
-        learner.update(r)
-        results.append(r)
+    try:
+        for spec, r in sweep.results(pushes, learner):
+            assert spec.learner_key == fingerprint(learner)  # as the last trial left it
+            learner.update(r)
+            results.append(r)
+    finally:
+        sweep.close()
     return sweep, results, learner
 
 
@@ -51,4 +53,16 @@ def test_two_workers_learn_what_one_learns(compose_cfg: Callable, tmp_path: Path
         assert [r.summary() for r in again_results] == [r.summary() for r in seq_results]
     finally:
         store.close()
-    assert np.isfinite([r.end_time for r in seq_results]).all()
+    assert not [r for r in seq_results if r.outcome == "error"]
+
+
+def test_a_dask_cluster_learns_what_one_worker_learns(compose_cfg: Callable) -> None:
+    one = compose_cfg("experiment=online_smoke", "parallel.n_jobs=1")
+    dask = compose_cfg("experiment=online_smoke", "parallel=dask", "parallel.n_workers=2")
+    proto = to_schema(one.push, OnlineProtocolConfig)
+    pushes = streams(proto, one.online.phases)["learn"][:12]
+    _, seq_results, seq_learner = _learn(one, pushes, None)
+    par, par_results, par_learner = _learn(dask, pushes, None)
+    assert par.width == 2
+    assert [r.summary() for r in par_results] == [r.summary() for r in seq_results]
+    assert fingerprint(par_learner) == fingerprint(seq_learner)
