@@ -106,7 +106,7 @@ def test_trials_after_the_first_skip_the_steps_before_the_push(compose_cfg: Call
         shared.close()
 
 
-def test_pybullet_has_no_exact_checkpoint_and_runs_every_tick(
+def test_a_backend_skips_the_ticks_before_the_push_only_if_it_copies_exactly(
     backend_sim: Simulation,
 ) -> None:
     spec = TrialSpec(push=PushSpec(250.0, 45.0, 0.05), offset=(0.0, 0.0))

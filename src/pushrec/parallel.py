@@ -286,11 +286,10 @@ class LearningSweep:
         """Each push's trial and result, in order; update ``learner`` before asking for the next."""
         physics = physics_fingerprint(self.cfg)
         plain = OmegaConf.to_container(self.cfg, resolve=True)
-        i = 0
+        i, key = 0, self.fingerprint(learner)
         with open_engine(self.cfg.parallel) as engine:
             submit = _submitter(engine, self.width - 1)
             while i < len(pushes):
-                key = self.fingerprint(learner)
                 specs = [
                     TrialSpec(push=p, offset=None, learner_key=key)
                     for p in pushes[i : i + self.width]
@@ -300,11 +299,13 @@ class LearningSweep:
                     result = self._take(job)
                     i += 1
                     yield job.spec, result
-                    if self.fingerprint(learner) != key:
+                    now = self.fingerprint(learner)  # after the caller's update
+                    if now != key:
                         for dropped in jobs[k + 1 :]:
                             if dropped.future is not None:
                                 dropped.future.cancel()  # if it has not started yet
                             self.discarded += not dropped.stored
+                        key = now
                         break
 
     def _start(
