@@ -1,6 +1,6 @@
 """Sweep throughput on 1 and 2 workers: trials/s of a fixed slice of the paper's training sweep.
 
-    python bench/sweep_speed.py [--parallel local|dask] [--trials 64] [--repeats 5] [overrides]
+    python bench/sweep_speed.py [--parallel local|dask] [--trials 256] [--repeats 5] [overrides]
 
 The slice: ``--trials`` trials taken at an even stride from the 11,250 trials of
 ``experiment=offline``'s training sweep (every push stepped to every offset of its grid), so it
@@ -8,17 +8,30 @@ holds near and far offsets, weak and strong pushes. ``--parallel local``: joblib
 ``n_jobs=1`` (in this process) and ``n_jobs=2`` (two worker processes); ``--parallel dask``: a
 ``LocalCluster`` of 1 and of 2 worker processes (one thread each; with a single worker joblib
 runs the batches in this process, as it does for ``n_jobs=1``). Each setting is warmed up
-first (workers started, simulations settled), then the slice is swept ``--repeats`` times with
-no results store; the median wall time gives trials/s, and the CPU time of this process and
-its workers per trial shows what parallelism costs apart from waiting for a core. Peak resident
+first (workers started, simulations settled), then ``--repeats`` rounds sweep the slice once
+with each setting in turn (1 worker, then 2; no results store), so that a machine whose speed
+drifts over minutes slows both alike: the ratio is the median of the rounds' ratios, the
+median wall time of each setting gives its trials/s, and the CPU time of this process and its
+workers per trial shows what parallelism costs apart from waiting for a core. The slice is 256
+trials, about 5 s on two workers: with 64 (about 1 s) the last batch, which one worker runs
+while the other waits, and the pool's start-up of each sweep weighed enough to move the ratio
+by 0.1–0.2 between runs. Peak resident
 memory (VmHWM) of this process and of its worker processes is printed, and the load average
-before and after (other work on the same cores lowers the ratio). Prints a table, then one
+before and after (other work on the same cores lowers the ratio).
+
+The reference, measured in the same run: raw physics (``mj_step`` on the same model, from the
+settled state with its balancing torques, as ``bench/trial_speed.py`` times it) in one process
+and in two at once, on the same joblib pool. Its ratio, two processes' steps/s over one's, is
+what this machine gives to work that shares nothing (no Python, no data, no pool traffic):
+two cores that each run slower when both are busy (a shared host, shared caches, a clock that
+drops under load) cap the sweep's ratio there, not the sweep. Prints a table, then one
 JSON line.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import statistics
@@ -36,7 +49,7 @@ from pushrec.config import OfflineProtocolConfig, register, to_schema
 from pushrec.experiments.offline import _pushes
 from pushrec.parallel import map_trials
 from pushrec.protocols import offset_grid
-from pushrec.trial import TrialSpec
+from pushrec.trial import Simulation, TrialSpec
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
@@ -87,26 +100,86 @@ def cpu_seconds() -> float:
     return total
 
 
-def measure(cfg: DictConfig, specs: list[TrialSpec], n_jobs: int, repeats: int) -> dict:
-    """Warm up, then the median wall time of ``repeats`` sweeps of ``specs``."""
-    batch = int(cfg.parallel.batch_size)
-    with open_engine(cfg.parallel):
-        map_trials(cfg, specs[: 2 * batch * n_jobs], n_jobs=n_jobs, batch_size=batch, desc="warm")
-        walls, cpus = [], []
+def measure(cfgs: dict[int, DictConfig], specs: list[TrialSpec], repeats: int) -> dict:
+    """Warm up every setting, then ``repeats`` rounds that sweep ``specs`` once in each.
+
+    The settings take turns within a round (1 worker, then 2), so a machine whose speed
+    drifts over minutes slows both alike; the ratio is the median of the rounds' ratios.
+    """
+    rows: dict[int, dict] = {}
+    with contextlib.ExitStack() as stack:
+        for n_jobs, cfg in cfgs.items():
+            stack.enter_context(open_engine(cfg.parallel))
+            batch = int(cfg.parallel.batch_size)
+            warm = specs[: 2 * batch * n_jobs]
+            map_trials(cfg, warm, n_jobs=n_jobs, batch_size=batch, desc="warm")
+        walls: dict[int, list[float]] = {n: [] for n in cfgs}
+        cpus: dict[int, list[float]] = {n: [] for n in cfgs}
         for _ in range(repeats):
-            t, c = time.perf_counter(), cpu_seconds()
-            map_trials(cfg, specs, n_jobs=n_jobs, batch_size=batch, desc=f"{n_jobs} workers")
-            walls.append(time.perf_counter() - t)
-            cpus.append(cpu_seconds() - c)
+            for n_jobs, cfg in cfgs.items():
+                batch = int(cfg.parallel.batch_size)
+                t, c = time.perf_counter(), cpu_seconds()
+                map_trials(cfg, specs, n_jobs=n_jobs, batch_size=batch, desc=f"{n_jobs} workers")
+                walls[n_jobs].append(time.perf_counter() - t)
+                cpus[n_jobs].append(cpu_seconds() - c)
         workers = worker_peaks()
-    wall = statistics.median(walls)
-    return {
-        "trials_per_s": round(len(specs) / wall, 3),
-        "median_wall_s": round(wall, 2),
-        "cpu_ms_per_trial": round(1000 * statistics.median(cpus) / len(specs), 1),
-        "walls_s": [round(w, 2) for w in walls],
-        "worker_peak_rss_mb": [round(m) for m in workers],
-    }
+    for n_jobs in cfgs:
+        wall = statistics.median(walls[n_jobs])
+        rows[n_jobs] = {
+            "trials_per_s": round(len(specs) / wall, 3),
+            "median_wall_s": round(wall, 2),
+            "cpu_ms_per_trial": round(1000 * statistics.median(cpus[n_jobs]) / len(specs), 1),
+            "walls_s": [round(w, 2) for w in walls[n_jobs]],
+        }
+    rows[2]["worker_peak_rss_mb"] = [round(m) for m in workers]
+    pairs = [a / b for a, b in zip(walls[1], walls[2], strict=True)]
+    rows["ratio"] = statistics.median(pairs)
+    rows["pair_ratios"] = [round(r, 3) for r in pairs]
+    return rows
+
+
+def raw_rate(cfg: DictConfig, seconds: float, chunk: int = 500) -> float:
+    """Raw MuJoCo steps/s in this process for about ``seconds`` of wall time.
+
+    The robot starts from the settled state with the torques it balances with, and starts
+    again from there every ``chunk`` steps (``bench/trial_speed.py``'s raw reference).
+    """
+    import mujoco
+
+    sim = Simulation(cfg, checkpoints=False)
+    be = sim.backend
+    state = sim.initial_state()
+    tau = sim.control_systems((0.0, 0.0), None)(state, be.dynamics())
+    model, data = be.model, be.data
+    steps, spent = 0, 0.0
+    while spent < seconds:
+        be.restore(sim.initial)
+        data.ctrl[:] = tau
+        t = time.perf_counter()
+        mujoco.mj_step(model, data, chunk)
+        spent += time.perf_counter() - t
+        steps += chunk
+    sim.close()
+    return steps / spent
+
+
+def raw_scaling(cfg: DictConfig, seconds: float, repeats: int) -> dict:
+    """Raw physics steps/s in one process and in two at once (the machine's own ratio).
+
+    Both settings run as tasks of one warm two-process joblib pool, so the pair overlaps from
+    its start; each task builds its simulation before it starts its clock. The median of
+    ``repeats`` rounds.
+    """
+    from joblib import Parallel, delayed
+
+    one, two = [], []
+    with Parallel(n_jobs=2) as pool:
+        pool(delayed(raw_rate)(cfg, 0.2) for _ in range(2))  # warm: workers up, imports done
+        for _ in range(repeats):
+            one.append(pool(delayed(raw_rate)(cfg, seconds) for _ in range(1))[0])
+            two.append(sum(pool(delayed(raw_rate)(cfg, seconds) for _ in range(2))))
+    r1, r2 = statistics.median(one), statistics.median(two)
+    return {"one_steps_per_s": round(r1), "two_steps_per_s": round(r2), "ratio": round(r2 / r1, 3)}
 
 
 def main() -> None:
@@ -115,8 +188,11 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--parallel", choices=("local", "dask"), default="local")
-    ap.add_argument("--trials", type=int, default=64)
+    ap.add_argument("--trials", type=int, default=256)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument(
+        "--raw-seconds", type=float, default=3.0, help="seconds of raw physics per reference task"
+    )
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. parallel.batch_size=4")
     args = ap.parse_args()
     register()
@@ -132,24 +208,33 @@ def main() -> None:
         )
     specs = training_slice(cfg, args.trials)
     load_before = os.getloadavg()[0]
-    rows = {}
+    cfgs = {}
     for workers in (1, 2):
         run_cfg = cfg.copy()
         OmegaConf.update(run_cfg, "parallel.n_jobs", workers)
         if args.parallel == "dask":
             OmegaConf.update(run_cfg, "parallel.n_workers", workers)
-        rows[workers] = measure(run_cfg, specs, workers, args.repeats)
-    ratio = rows[2]["trials_per_s"] / rows[1]["trials_per_s"]
+        cfgs[workers] = run_cfg
+    rows = measure(cfgs, specs, args.repeats)
+    ratio = rows["ratio"]
+    raw = raw_scaling(cfg, args.raw_seconds, args.repeats)
     parent = peak_rss_mb(os.getpid())
     print(f"engine             {args.parallel}")
     print(f"slice              {len(specs)} training trials, median of {args.repeats} sweeps")
-    for w, r in rows.items():
+    for w in (1, 2):
+        r = rows[w]
         print(
             f"{w} worker{'s' if w > 1 else ' '}          {r['trials_per_s']:8.2f} trials/s  "
-            f"(median {r['median_wall_s']} s, {r['cpu_ms_per_trial']} CPU ms/trial; "
-            f"worker peak RSS {r['worker_peak_rss_mb']} MiB)"
+            f"(median {r['median_wall_s']} s, {r['cpu_ms_per_trial']} CPU ms/trial)"
         )
-    print(f"ratio 2/1          {ratio:8.2f}")
+    print(f"ratio 2/1          {ratio:8.2f}  (median of the rounds' {rows['pair_ratios']})")
+    print(f"worker peak RSS    {rows[2]['worker_peak_rss_mb']} MiB")
+    print(
+        f"raw physics        {raw['one_steps_per_s']:8d} steps/s in 1 process, "
+        f"{raw['two_steps_per_s']} in 2 at once (median of {args.repeats})"
+    )
+    print(f"raw ratio 2/1      {raw['ratio']:8.2f}  (this machine's own: work that shares nothing)")
+    print(f"sweep / raw ratio  {ratio / raw['ratio']:8.2f}")
     print(f"parent peak RSS    {parent:8.0f} MiB")
     load = (load_before, os.getloadavg()[0])
     print(f"load average       {load[0]:.1f} before, {load[1]:.1f} after (other work on the cores)")
@@ -162,6 +247,9 @@ def main() -> None:
                 "one": rows[1],
                 "two": rows[2],
                 "ratio": round(ratio, 3),
+                "pair_ratios": rows["pair_ratios"],
+                "raw": raw,
+                "ratio_of_raw": round(ratio / raw["ratio"], 3),
                 "parent_peak_rss_mb": round(parent),
                 "cpus": os.cpu_count(),
                 "load_average": [round(x, 2) for x in load],
