@@ -9,7 +9,8 @@ holds near and far offsets, weak and strong pushes. ``--parallel local``: joblib
 ``LocalCluster`` of 1 and of 2 worker processes (one thread each; with a single worker joblib
 runs the batches in this process, as it does for ``n_jobs=1``). Each setting is warmed up
 first (workers started, simulations settled), then ``--repeats`` rounds sweep the slice once
-with each setting in turn (1 worker, then 2; no results store), so that a machine whose speed
+with each setting in turn (1 worker, then 2; no results store; with ``--parallel dask`` each
+setting's sweeps run in a block, one LocalCluster at a time), so that a machine whose speed
 drifts over minutes slows both alike: the ratio is the median of the rounds' ratios, the
 median wall time of each setting gives its trials/s, and the CPU time of this process and its
 workers per trial shows what parallelism costs apart from waiting for a core. The slice is 256
@@ -21,7 +22,7 @@ before and after (other work on the same cores lowers the ratio).
 
 The reference, measured in the same run: raw physics (``mj_step`` on the same model, from the
 settled state with its balancing torques, as ``bench/trial_speed.py`` times it) in one process
-and in two at once, on the same joblib pool. Its ratio, two processes' steps/s over one's, is
+and in two at once, on a two-process joblib pool. Its ratio, two processes' steps/s over one's, is
 what this machine gives to work that shares nothing (no Python, no data, no pool traffic):
 two cores that each run slower when both are busy (a shared host, shared caches, a clock that
 drops under load) cap the sweep's ratio there, not the sweep. Prints a table, then one
@@ -31,7 +32,6 @@ JSON line.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import statistics
@@ -100,29 +100,55 @@ def cpu_seconds() -> float:
     return total
 
 
-def measure(cfgs: dict[int, DictConfig], specs: list[TrialSpec], repeats: int) -> dict:
-    """Warm up every setting, then ``repeats`` rounds that sweep ``specs`` once in each.
+def _sweep(cfg: DictConfig, specs: list[TrialSpec], n_jobs: int) -> tuple[float, float]:
+    """One sweep of ``specs``: (wall s, CPU s of this process and its workers)."""
+    batch = int(cfg.parallel.batch_size)
+    t, c = time.perf_counter(), cpu_seconds()
+    map_trials(cfg, specs, n_jobs=n_jobs, batch_size=batch, desc=f"{n_jobs} workers")
+    return time.perf_counter() - t, cpu_seconds() - c
 
-    The settings take turns within a round (1 worker, then 2), so a machine whose speed
-    drifts over minutes slows both alike; the ratio is the median of the rounds' ratios.
+
+def _warm(cfg: DictConfig, specs: list[TrialSpec], n_jobs: int) -> None:
+    """Workers started and their simulations settled, before any clock runs."""
+    batch = int(cfg.parallel.batch_size)
+    map_trials(cfg, specs[: 2 * batch * n_jobs], n_jobs=n_jobs, batch_size=batch, desc="warm")
+
+
+def measure(
+    cfgs: dict[int, DictConfig], specs: list[TrialSpec], repeats: int, in_turns: bool
+) -> dict:
+    """Warm up, then ``repeats`` sweeps of ``specs`` with each setting (workers → config).
+
+    ``in_turns``: the settings take turns within each of ``repeats`` rounds (1 worker, then
+    2), so a machine whose speed drifts over minutes slows both alike. Otherwise (a Dask
+    cluster per setting: joblib's Dask backend is one global setting, so two clusters cannot
+    be open at once) each setting runs its sweeps in a block. The ratio is the median of the
+    rounds' ratios (sweep i of one setting against sweep i of the other).
     """
-    rows: dict[int, dict] = {}
-    with contextlib.ExitStack() as stack:
+    walls: dict[int, list[float]] = {n: [] for n in cfgs}
+    cpus: dict[int, list[float]] = {n: [] for n in cfgs}
+    peaks: list[float] = []
+
+    def record(n_jobs: int) -> None:
+        wall, cpu = _sweep(cfgs[n_jobs], specs, n_jobs)
+        walls[n_jobs].append(wall)
+        cpus[n_jobs].append(cpu)
+
+    if in_turns:
         for n_jobs, cfg in cfgs.items():
-            stack.enter_context(open_engine(cfg.parallel))
-            batch = int(cfg.parallel.batch_size)
-            warm = specs[: 2 * batch * n_jobs]
-            map_trials(cfg, warm, n_jobs=n_jobs, batch_size=batch, desc="warm")
-        walls: dict[int, list[float]] = {n: [] for n in cfgs}
-        cpus: dict[int, list[float]] = {n: [] for n in cfgs}
+            _warm(cfg, specs, n_jobs)
         for _ in range(repeats):
-            for n_jobs, cfg in cfgs.items():
-                batch = int(cfg.parallel.batch_size)
-                t, c = time.perf_counter(), cpu_seconds()
-                map_trials(cfg, specs, n_jobs=n_jobs, batch_size=batch, desc=f"{n_jobs} workers")
-                walls[n_jobs].append(time.perf_counter() - t)
-                cpus[n_jobs].append(cpu_seconds() - c)
-        workers = worker_peaks()
+            for n_jobs in cfgs:
+                record(n_jobs)
+        peaks = worker_peaks()
+    else:
+        for n_jobs, cfg in cfgs.items():
+            with open_engine(cfg.parallel):
+                _warm(cfg, specs, n_jobs)
+                for _ in range(repeats):
+                    record(n_jobs)
+                peaks = worker_peaks()
+    rows: dict = {}
     for n_jobs in cfgs:
         wall = statistics.median(walls[n_jobs])
         rows[n_jobs] = {
@@ -131,7 +157,7 @@ def measure(cfgs: dict[int, DictConfig], specs: list[TrialSpec], repeats: int) -
             "cpu_ms_per_trial": round(1000 * statistics.median(cpus[n_jobs]) / len(specs), 1),
             "walls_s": [round(w, 2) for w in walls[n_jobs]],
         }
-    rows[2]["worker_peak_rss_mb"] = [round(m) for m in workers]
+    rows[2]["worker_peak_rss_mb"] = [round(m) for m in peaks]
     pairs = [a / b for a, b in zip(walls[1], walls[2], strict=True)]
     rows["ratio"] = statistics.median(pairs)
     rows["pair_ratios"] = [round(r, 3) for r in pairs]
@@ -215,7 +241,7 @@ def main() -> None:
         if args.parallel == "dask":
             OmegaConf.update(run_cfg, "parallel.n_workers", workers)
         cfgs[workers] = run_cfg
-    rows = measure(cfgs, specs, args.repeats)
+    rows = measure(cfgs, specs, args.repeats, in_turns=args.parallel == "local")
     ratio = rows["ratio"]
     raw = raw_scaling(cfg, args.raw_seconds, args.repeats)
     parent = peak_rss_mb(os.getpid())

@@ -143,12 +143,14 @@ class CrossedStances:
         return np.array([[self.best_clearance(x, y, turn_deg) for x in xs] for y in ys])
 
 
-def right_sector_landings(sim: Simulation, cfg: DictConfig) -> list[tuple[np.ndarray, str]]:
+def right_sector_landings(sim: Simulation, cfg: DictConfig) -> list[tuple[np.ndarray, str, float]]:
     """Touchdowns of the ``right`` sector's off-line test pushes, pure LIPM.
 
     Each: the swing sole's touchdown relative to the support sole at that instant, in the
     support sole's own heading frame (m; the support foot turns and slides during many
-    crossing steps), and the trial's outcome. Trials without a touchdown are left out.
+    crossing steps), the trial's outcome, and how far the support sole has turned on the floor
+    since the trial began (degrees, counter-clockwise positive). Trials without a touchdown
+    are left out.
     """
     proto = to_schema(cfg.push, OfflineProtocolConfig)
     point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
@@ -170,8 +172,10 @@ def right_sector_landings(sim: Simulation, cfg: DictConfig) -> list[tuple[np.nda
         if not np.all(np.isfinite(r.actual_step)):
             continue
         _, pos, rot = [s for s in support if s[0] <= sim.t0 + r.touchdown_time + 1e-9][-1]
-        heading = rot_z(math.atan2(rot[1, 0], rot[0, 0]))[:2, :2]
-        out.append((heading.T @ (r.actual_step - pos), r.outcome))
+        start = support[0][2]
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        turned = math.degrees(yaw - math.atan2(start[1, 0], start[0, 0]))
+        out.append((rot_z(yaw)[:2, :2].T @ (r.actual_step - pos), r.outcome, turned))
     return out
 
 
@@ -194,7 +198,7 @@ def plot(
     maps: dict[float, np.ndarray],
     out: Path,
     title: str,
-    landings: Sequence[tuple[np.ndarray, str]] = (),
+    landings: Sequence[tuple[np.ndarray, str, float]] = (),
 ) -> None:
     """The maps side by side: clearance in colour, collision-free spots outlined, landings."""
     os.environ.setdefault("MPLBACKEND", "Agg")
@@ -214,7 +218,7 @@ def plot(
         ax.contour(xs, ys, values, levels=[0.0], colors="k", linewidths=1.2)
         ax.add_patch(plt.Rectangle((-0.1015, -0.05), 0.203, 0.1, fill=False, color="tab:red"))
         for outcome, (marker, colour) in marks.items():
-            pts = np.array([p for p, o in landings if o == outcome]).reshape(-1, 2)
+            pts = np.array([p for p, o, _ in landings if o == outcome]).reshape(-1, 2)
             if len(pts):
                 ax.scatter(pts[:, 0], pts[:, 1], marker=marker, c=colour, s=22, label=outcome)
         ax.set_xlim(extent[0], extent[1])
@@ -261,16 +265,26 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(table(xs, ys, values, t), end="\n\n")
     landings = right_sector_landings(sim, cfg) if args.landings else []
     blocked = {t: 0 for t in args.turns}
-    for rel, outcome in landings:
+    for rel, outcome, turned in landings:
         best = {t: stances.best_clearance(float(rel[0]), float(rel[1]), t) for t in args.turns}
         cells = ", ".join(f"{t:g} deg {100 * c:+.1f} cm" for t, c in best.items())
-        print(f"touchdown ({rel[0]:+.3f}, {rel[1]:+.3f}) m, {outcome}: best clearance {cells}")
+        print(
+            f"touchdown ({rel[0]:+.3f}, {rel[1]:+.3f}) m, {outcome}, support sole turned "
+            f"{turned:+.0f} deg: best clearance {cells}"
+        )
         for t, c in best.items():
             blocked[t] += not c > 0.0
     for t, n in blocked.items():
         print(
             f"torso turn {t:g} deg: {n} of {len(landings)} right-sector touchdowns land where "
             "no static crossed stance is collision-free"
+        )
+    if landings:
+        turns = np.abs([t for _, _, t in landings])
+        print(
+            f"support sole turned on the floor by touchdown: median {np.median(turns):.0f} deg, "
+            f"{int(np.sum(turns > 10))} of {len(turns)} by more than 10 deg, "
+            f"largest {turns.max():.0f} deg"
         )
     title = "Static crossed stances: the left sole landing beyond the right sole"
     plot(xs, ys, maps, args.out, title, landings)
