@@ -47,6 +47,7 @@ LAYERS: dict[str, int] = {
     "capture_regions": 8,
     "oracle": 8,
     "oracle_wide": 8,
+    "crossing_geometry": 8,
     "experiments": 9,
     "cli": 10,
 }
