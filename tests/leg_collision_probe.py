@@ -30,10 +30,9 @@ from joblib import Parallel, delayed
 from omegaconf import DictConfig
 
 from pushrec import robot as rb
-from pushrec.config import OfflineProtocolConfig, register, to_schema
-from pushrec.protocols import push_grid
+from pushrec.config import register
+from pushrec.crossing_geometry import sector_test_pushes
 from pushrec.records import PushSpec, TrialSpec
-from pushrec.sectors import sector_of, sectors_from_config
 from pushrec.trial import Simulation
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -88,14 +87,7 @@ def main() -> None:
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. controller.swing.X=...")
     args = ap.parse_args()
     cfg = _cfg(args.overrides)
-    proto = to_schema(cfg.push, OfflineProtocolConfig)
-    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
-    sectors = sectors_from_config(cfg.evaluate.sectors)
-    pushes = [
-        p
-        for p in push_grid(proto.test, duration=proto.duration, point=point)
-        if sector_of(p.angle_deg, sectors) == "right"
-    ]
+    pushes = sector_test_pushes(cfg, "right")
     for ghost in (False, True):
         halves = Parallel(n_jobs=2)(
             delayed(outcomes)(args.overrides, pushes[i::2], ghost) for i in (0, 1)

@@ -42,7 +42,7 @@ from pushrec.backends.base import RobotState
 from pushrec.config import OfflineProtocolConfig, to_schema
 from pushrec.controllers.kinematics import rot_z
 from pushrec.protocols import push_grid
-from pushrec.records import TrialResult, TrialSpec
+from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.sectors import sector_of, sectors_from_config
 from pushrec.trial import Simulation
 
@@ -143,6 +143,18 @@ class CrossedStances:
         return np.array([[self.best_clearance(x, y, turn_deg) for x in xs] for y in ys])
 
 
+def sector_test_pushes(cfg: DictConfig, sector: str) -> list[PushSpec]:
+    """The off-line test grid's pushes (``push.test``) in one sector of ``evaluate.sectors``."""
+    proto = to_schema(cfg.push, OfflineProtocolConfig)
+    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    sectors = sectors_from_config(cfg.evaluate.sectors)
+    return [
+        p
+        for p in push_grid(proto.test, duration=proto.duration, point=point)
+        if sector_of(p.angle_deg, sectors) == sector
+    ]
+
+
 def right_sector_landings(sim: Simulation, cfg: DictConfig) -> list[tuple[np.ndarray, str, float]]:
     """Touchdowns of the ``right`` sector's off-line test pushes, pure LIPM.
 
@@ -152,16 +164,8 @@ def right_sector_landings(sim: Simulation, cfg: DictConfig) -> list[tuple[np.nda
     since the trial began (degrees, counter-clockwise positive). Trials without a touchdown
     are left out.
     """
-    proto = to_schema(cfg.push, OfflineProtocolConfig)
-    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
-    sectors = sectors_from_config(cfg.evaluate.sectors)
-    pushes = [
-        p
-        for p in push_grid(proto.test, duration=proto.duration, point=point)
-        if sector_of(p.angle_deg, sectors) == "right"
-    ]
     out = []
-    for push in pushes:
+    for push in sector_test_pushes(cfg, "right"):
         support: list[tuple[float, np.ndarray, np.ndarray]] = []
 
         def watch(state: RobotState, _desired: object, log: list = support) -> None:
