@@ -9,7 +9,8 @@ picks its kernels by CPU (``SkylakeX``, ``Haswell``, ...), numba compiles the ke
 host CPU, and a trial is chaotic enough that an ulp becomes another outcome. So a machine kind
 has its own file, ``tests/data/reference-<machine>.json`` (:func:`machine`: LLVM's name for the
 CPU and the BLAS kernel set), and a machine without one is held to ``tests/data/reference.json``,
-written on the first development machine.
+the default: a copy of the file of the machine that last made a change meant to change results
+(other kinds of machine may need their own file from that commit).
 
 ``python -m tests.reference --write`` writes this machine's file. Do it for a change that is
 *meant* to change results (and say so in the commit), or on a new kind of machine from a
@@ -29,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
-FILE = HERE / "data" / "reference.json"  # the first development machine's (and the default)
+FILE = HERE / "data" / "reference.json"  # the default (see above)
 CONF = HERE.parent / "conf"
 # Keys that depend on the cache, the clock or the machine, not on the behaviour.
 VOLATILE = (".simulated", ".reused", ".retried", "wall_time_s", "wall_s")

@@ -167,12 +167,12 @@ def double_finish(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation
 def test_a_push_the_single_stance_cannot_stop_ends_stopped_on_both_feet(
     compose_cfg: Callable[..., DictConfig], double_finish: Simulation
 ) -> None:
-    # 350 N toward the back-left: with the trailing foot lifted after each step the third
-    # stance's trailing foot comes down (stepped); kept down after the second step, it stops.
-    push = PushSpec(force=350.0, angle_deg=162.0, duration=0.05)
+    # 550 N toward the back (and a little to the right): with the trailing foot lifted after
+    # each step the robot falls after the third; kept down after the second step, it stops.
+    push = PushSpec(force=550.0, angle_deg=198.0, duration=0.05)
     single = Simulation(compose_cfg("trial.max_steps=3"))
     try:
-        assert single.run(TrialSpec(push=push)).outcome == "stepped"
+        assert single.run(TrialSpec(push=push)).outcome == "fell"
     finally:
         single.close()
     t_push = double_finish.t0 + float(double_finish.cfg.trial.push_start)

@@ -64,10 +64,18 @@ stepping:                # π_step: balance, then the capture step
   step_distance: 0.3     # m: during the swing the support CoP steers the capture point to
                          # touch down this far from the support sole (clear of it)
   swing_cop_gain_range: [-3.0, 1.0]  # β limits during the swing
+  track_step: true       # during an ordinary step's swing the support CoP sends ξ at
+                         # touchdown onto the desired step (a 2-D DCM solve, clamped to the
+                         # sole); the query still predicts the LIPM point with the β law above.
+                         # false: the β law steers the swing too (README, "Results")
   crossing: true         # a push towards the support side gets a crossing step; false: the
                          # swing rule's nearest spot, a tandem step ahead of the support shin
                          # (with trial.max_steps > 1 the next step, with the other foot, then
                          # goes to that side: README, "Recovery in more than one step")
+  crossing_window: 0.0   # s after the decision event a later query may still turn an ordinary
+                         # step into a crossing one (its LIPM point now beyond the support sole);
+                         # 0: off. 0.05 lifts the oracle's right sector from 21 to 24 of 45 but
+                         # the learned from 123 to 113 of 180 (GP; README, "Results")
   crossing_landing: [0.12, 0.17]  # m ahead of and across the support sole: during a crossing
                          # step the support CoP steers ξ here, where the legs can cross
   crossing_yaw:          # heading law during a crossing step (it must turn the torso): the
@@ -83,6 +91,10 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
   _target_: pushrec.controllers.stopping.StoppingControlSystem
   com_height: 0.92       # m
   cop_gain: 2.0          # β (DCM law)
+  cmp:                   # capture before attitude: when the CoP law is clamped to the sole,
+    enabled: true        # the torso PD may not pull the CMP back toward the sole's centre...
+    max_offset: 0.05     # m: ...and it is placed up to this far beyond the edge (hip strategy)
+    max_tilt: 20.0       # degrees: beyond this torso tilt the PD has its way again
   lift_time: 0.25        # s, to lift the trailing leg
   lift_height: 0.1       # m the trailing sole rises (relative to the torso)
   joint_limit_margin: 0.1  # rad the lifted pose keeps from the joint limits

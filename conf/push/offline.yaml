@@ -16,6 +16,10 @@ train:
 offsets:
   n: 15                    # offsets per axis
   span: 0.15               # m, ±span in x and y around the LIPM point
+target:                  # a training push's learning target: centroid (the paper's: of the
+  rule: reachable        # offsets that stopped) | reachable (of those whose foot landed within
+  tolerance: 0.02        # tolerance m of the desired step) | deepest (the reached one farthest
+                         # from the offsets that failed)
 test:
   forces: {min: 150.0, max: 550.0, count: 9}
   directions: 20

@@ -13,6 +13,10 @@ train:
 offsets:
   n: 5
   span: 0.15
+target:                  # a training push's learning target: centroid (the paper's: of the
+  rule: reachable        # offsets that stopped) | reachable (of those whose foot landed within
+  tolerance: 0.02        # tolerance m of the desired step) | deepest (the reached one farthest
+                         # from the offsets that failed)
 test:
   forces: {min: 150.0, max: 350.0, count: 2}
   directions: 4

@@ -85,6 +85,15 @@ class RobotConfig:
 
 
 @dataclass
+class CmpConfig:
+    """The stopping stance's capture before attitude (:mod:`pushrec.controllers.balance`, 3.)."""
+
+    enabled: bool = MISSING  # the torso PD may not pull the CMP back from a clamped CoP goal
+    max_offset: float = MISSING  # m the CMP may lie beyond the sole edge, toward the goal
+    max_tilt: float = MISSING  # degrees of torso tilt beyond which the PD has its way again
+
+
+@dataclass
 class BalanceConfig:
     """Gains of the support-foot balance law (:mod:`pushrec.controllers.balance`)."""
 
@@ -158,10 +167,12 @@ class SteppingConfig:
     balance_cop_gain: float = MISSING  # β of p = c + β(ξ − c) while balancing
     step_distance: float = MISSING  # m, the support CoP steers ξ at touchdown this far out
     crossing: bool = MISSING  # a push toward the support side gets a crossing step (else tandem)
+    crossing_window: float = MISSING  # s after the decision event a step may become a crossing one
     crossing_turn: float = MISSING  # degrees the torso turns during a crossing step
     crossing_yaw: YawGainsConfig = MISSING  # heading law while a crossing step turns the torso
     crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal
     swing_cop_gain_range: list[float] = MISSING  # [min, max] of β during the swing
+    track_step: bool = MISSING  # during the swing the support CoP sends ξ onto the desired step
     foot: FootTaskConfig = field(default_factory=FootTaskConfig)
 
 
@@ -190,6 +201,7 @@ class StoppingConfig:
     _target_: str = MISSING  # the class (pushrec.controllers.stopping.StoppingControlSystem)
     com_height: float = MISSING  # m, CoM height above the new support sole
     cop_gain: float = MISSING  # β of p = c + β(ξ − c), c the sole centre
+    cmp: CmpConfig = field(default_factory=CmpConfig)
     lift_time: float = MISSING  # s, to lift the trailing leg
     lift_height: float = MISSING  # m the trailing sole rises (in the torso frame)
     joint_limit_margin: float = MISSING  # rad kept from the joint limits by the lifted pose
@@ -267,6 +279,14 @@ class OfflineTestConfig(PushGridConfig):
 
 
 @dataclass
+class TargetConfig:
+    """How a training push's capture region becomes its learning target."""
+
+    rule: str = MISSING  # centroid (paper §IV-B) | reachable | deepest (evaluation.capture_target)
+    tolerance: float = MISSING  # m: a touchdown this near the desired step counts as reached
+
+
+@dataclass
 class OfflineProtocolConfig:
     """The paper's off-line protocol (§IV-B).
 
@@ -277,6 +297,7 @@ class OfflineProtocolConfig:
     point: list[float] = MISSING  # m, torso frame, relative to the torso CoM
     train: PushGridConfig = field(default_factory=PushGridConfig)
     offsets: GridConfig = field(default_factory=lambda: GridConfig())
+    target: TargetConfig = field(default_factory=lambda: TargetConfig())
     test: OfflineTestConfig = field(default_factory=OfflineTestConfig)
 
 

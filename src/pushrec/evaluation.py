@@ -112,6 +112,46 @@ def capture_centroid(offsets: np.ndarray, results: Sequence[TrialResult]) -> np.
     return offsets[mask].mean(axis=0) if mask.any() else None
 
 
+TARGET_RULES = ("centroid", "reachable", "deepest")
+
+
+def capture_target(
+    offsets: np.ndarray, results: Sequence[TrialResult], rule: str, tolerance: float
+) -> np.ndarray | None:
+    """The learning target of one push's capture region (an offset, m), or None if it has none.
+
+    ``centroid``: the centroid of the offsets that stopped (paper §IV-B). ``reachable``: the
+    centroid of those whose foot landed within ``tolerance`` m of the desired step (a desired
+    step out of the leg's reach lands short, so the paper's centroid is pulled out of reach).
+    ``deepest``: of those, the offset farthest from every other offset of the grid (a trial
+    that did not stop, or landed more than ``tolerance`` away), the nearest to their centroid
+    among equals: the target a small error of the learner keeps inside the region.
+    """
+    if rule not in TARGET_RULES:
+        raise ValueError(f"capture target rule {rule!r}: expected one of {', '.join(TARGET_RULES)}")
+    if rule == "centroid":
+        return capture_centroid(offsets, results)
+    errors = step_errors(results) if len(results) else np.zeros(0)
+    mask = np.array(
+        [
+            r.outcome == "stopped" and bool(e <= tolerance)
+            for r, e in zip(results, errors, strict=True)
+        ],
+        dtype=bool,
+    )
+    if not mask.any():
+        return None
+    centroid = offsets[mask].mean(axis=0)
+    if rule == "reachable" or mask.all():
+        return centroid
+    inside, outside = offsets[mask], offsets[~mask]
+    depth = np.min(np.linalg.norm(inside[:, None, :] - outside[None, :, :], axis=2), axis=1)
+    best = depth >= depth.max() - 1e-9
+    near = np.linalg.norm(inside - centroid, axis=1)
+    near[~best] = np.inf
+    return inside[int(np.argmin(near))].copy()
+
+
 def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> tuple[float, int, int]:
     """Exact two-sided McNemar test of paired successes ``a`` vs ``b``.
 

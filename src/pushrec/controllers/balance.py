@@ -6,7 +6,13 @@
    β > 1 drives ξ to c at the rate ``ω (β − 1)`` (the DCM law).
 2. Normal force from a PD on the CoM height.
 3. Horizontal force chosen so that the moment about the CoM equals a torso-orientation PD
-   (zero moment gives the LIPM force ``m ω² (c − p)``), capped by friction.
+   (zero moment gives the LIPM force ``m ω² (c − p)``), capped by friction. That moment puts
+   the centroidal moment pivot (CMP, where the force's line meets the floor) at
+   ``p + (L̇_y, −L̇_x)/f_z``. With ``stopping.cmp.enabled`` (the stopping stance), when step 1
+   had to clamp the CoP goal u to the sole, the PD may not move the CMP back from the edge
+   toward the sole (the capture point, which runs away from the CMP, comes first), and it is
+   placed up to ``cmp.max_offset`` beyond the edge toward u (a hip strategy: the torso's
+   angular momentum takes the rest), while the torso tilts less than ``cmp.max_tilt``.
 4. Yaw moment from a heading PD, capped by a torsional-friction estimate.
 """
 
@@ -18,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from pushrec.backends.base import RobotState
-from pushrec.config import BalanceConfig
+from pushrec.config import BalanceConfig, CmpConfig
 from pushrec.controllers.kinematics import _clamp_to_foot, _heading_error, hypot
 
 
@@ -38,7 +44,7 @@ def dcm_cop(
         (cop_xy, capture_point_xy), world frame, m.
     """
     foot = state.feet[support]
-    px, py, xi_x, xi_y = _dcm_cop(
+    px, py, xi_x, xi_y, _, _ = _dcm_cop(
         state.com,
         state.com_vel,
         foot.pos,
@@ -65,15 +71,14 @@ def _dcm_cop(
     hx: float,
     hy: float,
     gravity: float,
-) -> tuple[float, float, float, float]:
-    """:func:`dcm_cop`, compiled: (cop x, cop y, ξ x, ξ y)."""
+) -> tuple[float, float, float, float, float, float]:
+    """:func:`dcm_cop`, compiled: (cop x, cop y, ξ x, ξ y, goal x, goal y), the goal unclamped."""
     height = max(com[2] - foot_pos[2], 0.1)
     k = math.sqrt(height / gravity)
     xi_x, xi_y = com[0] + vel[0] * k, com[1] + vel[1] * k  # the LIPM capture point
-    px, py = _clamp_to_foot(
-        tx + gain * (xi_x - tx), ty + gain * (xi_y - ty), foot_pos, foot_rot, hx, hy
-    )
-    return px, py, xi_x, xi_y
+    ux, uy = tx + gain * (xi_x - tx), ty + gain * (xi_y - ty)
+    px, py = _clamp_to_foot(ux, uy, foot_pos, foot_rot, hx, hy)
+    return px, py, xi_x, xi_y, ux, uy
 
 
 def ground_wrench(
@@ -86,6 +91,8 @@ def ground_wrench(
     gains: BalanceConfig,
     mass: float,
     gravity: float,
+    cop_goal: np.ndarray | None = None,
+    cmp: CmpConfig | None = None,
 ) -> np.ndarray:
     """The wrench (force, moment about the support sole centre) the floor should apply.
 
@@ -93,6 +100,8 @@ def ground_wrench(
         state: robot state.
         support: side of the support foot.
         cop_xy: desired centre of pressure (already inside the sole), world, m.
+        cop_goal: the CoP the law wanted before the clamp to the sole (None: ``cop_xy``).
+        cmp: the stance's CMP rule (step 3 above; None: off).
         com_height: desired CoM height above the support sole, m.
         yaw: desired torso heading, rad.
         gains: balance gains.
@@ -108,9 +117,11 @@ def ground_wrench(
         state.feet[support].pos,
         float(cop_xy[0]),
         float(cop_xy[1]),
+        float((cop_xy if cop_goal is None else cop_goal)[0]),
+        float((cop_xy if cop_goal is None else cop_goal)[1]),
         float(com_height),
         float(yaw),
-        gain_vector(gains),
+        gain_vector(gains, cmp),
         float(mass),
         float(gravity),
         out,
@@ -118,8 +129,9 @@ def ground_wrench(
     return out
 
 
-def gain_vector(gains: BalanceConfig) -> np.ndarray:
-    """The gains :func:`_ground_wrench` reads, in its order."""
+def gain_vector(gains: BalanceConfig, cmp: CmpConfig | None = None) -> np.ndarray:
+    """The gains :func:`_ground_wrench` reads, in its order (``cmp``: None, off)."""
+    on = cmp is not None and cmp.enabled
     return np.array(
         [
             gains.height_kp,
@@ -132,6 +144,9 @@ def gain_vector(gains: BalanceConfig) -> np.ndarray:
             gains.yaw_kp,
             gains.yaw_kd,
             gains.yaw_friction_radius,
+            1.0 if on else 0.0,
+            cmp.max_offset if on else 0.0,
+            math.cos(math.radians(cmp.max_tilt)) if on else 1.0,
         ],
         dtype=float,
     )
@@ -146,6 +161,8 @@ def _ground_wrench(
     foot_pos: np.ndarray,
     cx: float,
     cy: float,
+    ux: float,
+    uy: float,
     com_height: float,
     yaw: float,
     g: np.ndarray,
@@ -163,6 +180,17 @@ def _ground_wrench(
     ex, ey, ez = _heading_error(yaw, base_rot)
     ldx = g[4] * ex - g[5] * w[0]
     ldy = g[4] * ey - g[5] * w[1]
+    nx, ny = ux - cx, uy - cy  # the clamp's direction: toward the CoP goal
+    nn = hypot(nx, ny)
+    if g[10] > 0.5 and nn > 1e-6 and base_rot[2, 2] > g[12]:
+        nx, ny = nx / nn, ny / nn
+        # The PD's CMP offset (L̇_y, −L̇_x)/f_z, along the goal's direction, raised to
+        # min(|u − p|, max_offset) if it is less.
+        along = (ldy * nx - ldx * ny) / fz
+        want = min(nn, g[11])
+        if along < want:
+            ldy += (want - along) * nx * fz
+            ldx -= (want - along) * ny * fz
     dx, dy = cx - com[0], cy - com[1]
     hc = max(h, 0.1)
     fx = -(ldy + dx * fz) / hc

@@ -163,7 +163,21 @@ def _double_stance_wrenches(
     total = np.empty(6)
     mid = np.array([px, py, z])
     _ground_wrench(
-        com, com_vel, base_ang_vel, base_rot, mid, px, py, target, yaw, gains, mass, gravity, total
+        com,
+        com_vel,
+        base_ang_vel,
+        base_rot,
+        mid,
+        px,
+        py,
+        px,
+        py,
+        target,
+        yaw,
+        gains,
+        mass,
+        gravity,
+        total,
     )  # the force, and (about p itself) only the yaw moment
     # The split: where p lies along c₁ → c₂, and its offset from that line.
     dx, dy = pos[1, 0] - pos[0, 0], pos[1, 1] - pos[0, 1]

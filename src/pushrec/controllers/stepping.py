@@ -140,30 +140,74 @@ class SteppingControlSystem:
         self.query = self.calculator(decision)
 
     def _swing_cop(self, state: RobotState, ttd: float) -> np.ndarray:
-        """The support CoP during the swing: steering ξ for an ordinary or a crossing step."""
+        """The support CoP the query predicts with: an ordinary or a crossing step's law."""
         if self.swing is not None and self.swing.crossing:
             return self._crossing_cop(state, ttd)
         return self._cop(state, self._beta)
+
+    def _applied_cop(self, state: RobotState, ttd: float) -> np.ndarray:
+        """The support CoP applied during the swing.
+
+        The steering law of :meth:`_swing_cop`, or with ``stepping.track_step`` (an ordinary
+        step) the CoP that sends ξ at touchdown onto the swing's target, the desired step:
+        the solve of :meth:`_toward`. The query still predicts with the steering law (its
+        LIPM point would otherwise follow the target it sets).
+        """
+        assert self.swing is not None
+        if self.swing.crossing or not self.cfg.stepping.track_step:
+            return self._swing_cop(state, ttd)
+        return self._toward(state, self.swing.target_xy, ttd)
+
+    def _toward(self, state: RobotState, goal: np.ndarray, ttd: float) -> np.ndarray:
+        """Support CoP that sends ξ at touchdown to ``goal`` (a 2-D DCM solve).
+
+        With ``ξ(t_td) = p + (ξ − p) e^{ωτ}`` the CoP ``p = (ξ e^{ωτ} − g)/(e^{ωτ} − 1)``
+        sends ξ to the goal g, clamped to the sole (the nearest the sole allows).
+        """
+        foot = state.feet[self.support]
+        height = max(float(state.com[2] - foot.pos[2]), 0.1)
+        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
+        growth = float(np.exp(lipm.omega(height, self.cfg.gravity) * max(ttd, 0.0)))
+        cop = xi if growth - 1.0 < 1e-3 else (xi * growth - goal) / (growth - 1.0)
+        half = self.kin.foot_half - self.cfg.balance.cop_margin
+        return clamp_to_foot(cop, foot.pos, foot.rot, half)
 
     def _crossing_cop(self, state: RobotState, ttd: float) -> np.ndarray:
         """Support CoP that sends ξ at touchdown to ``crossing_landing`` (a 2-D DCM solve).
 
         A crossing step lands where the legs can cross: ahead of the support foot and just
-        beyond it. With ``ξ(t_td) = p + (ξ − p) e^{ωτ}`` the CoP ``p = (ξ e^{ωτ} − g)/(e^{ωτ} − 1)``
-        sends ξ to the goal g, clamped to the sole (the nearest the sole allows).
+        beyond it (:meth:`_toward` solves for the CoP).
         """
         assert self.swing is not None
         st = self.cfg.stepping
         foot = state.feet[self.support]
-        height = max(float(state.com[2] - foot.pos[2]), 0.1)
-        xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.cfg.gravity)
         ahead, across = st.crossing_landing
         rel = np.array([self.swing.ahead * ahead, -self.swing.side * across])
-        goal = foot.pos[:2] + rot_z(self.yaw)[:2, :2] @ rel
-        growth = float(np.exp(lipm.omega(height, self.cfg.gravity) * max(ttd, 0.0)))
-        cop = xi if growth - 1.0 < 1e-3 else (xi * growth - goal) / (growth - 1.0)
-        half = self.kin.foot_half - self.cfg.balance.cop_margin
-        return clamp_to_foot(cop, foot.pos, foot.rot, half)
+        return self._toward(state, foot.pos[:2] + rot_z(self.yaw)[:2, :2] @ rel, ttd)
+
+    def _late_crossing(self, state: RobotState) -> None:
+        """Re-plan an ordinary step as a crossing step when a later query calls for one.
+
+        The decision event comes while the push still acts (at ``trigger_speed``): a weak push
+        toward the support side can put its first LIPM point short of the support sole's far
+        edge and the later ones beyond it. Until ``crossing_window`` s after the decision event
+        the swing is re-planned from where the foot is, as a crossing step.
+        """
+        st = self.cfg.stepping
+        assert self.swing is not None and self.query is not None
+        if (
+            not st.crossing
+            or st.crossing_window <= 0.0
+            or self.swing.crossing
+            or self.decision_time is None
+            or state.time - self.decision_time > st.crossing_window + 1e-9
+            or not self.swing.beyond(self.query.decision.lipm_point)
+        ):
+            return
+        support, free = state.feet[self.support], state.feet[self.free]
+        keep = (support.pos[:2], 2 * self.kin.foot_half + self.cfg.swing.foot_clearance)
+        self.swing = self._trajectory(state.time, free.pos, self.query.desired, keep, True)
+        self._plan_turn(state.time)
 
     def _steering_gain(self, state: RobotState, ttd: float) -> float:
         """β that sends the LIPM capture point to ``step_distance`` from the support sole.
@@ -258,6 +302,7 @@ class SteppingControlSystem:
         else:
             assert self.swing is not None and self.query is not None
             self._ask(state, first=False, contact_time=self.swing.contact_time)
+            self._late_crossing(state)
             self.swing.retarget(t, self.query.desired)
             gain = self._beta
             height = reachable_com_height(
@@ -284,7 +329,7 @@ class SteppingControlSystem:
         self._heading = self.yaw if self._turn is None else self._turn.values(t)[0][0]
         if self.phase is Phase.SWING:
             assert self.swing is not None
-            cop = self._swing_cop(state, self.swing.contact_time - t)
+            cop = self._applied_cop(state, self.swing.contact_time - t)
         else:
             cop = self._cop(state, gain)
         self.cop = cop

@@ -89,7 +89,7 @@ class StoppingControlSystem:
         half = kin.foot_half - cfg.balance.cop_margin
         self._cop_args = np.array([sp.cop_gain, half[0], half[1]], dtype=float)
         self._height_args = np.array([sp.com_height, cfg.balance.reach * kin.leg_length])
-        self._gains = gain_vector(cfg.balance)
+        self._gains = gain_vector(cfg.balance, sp.cmp)
         self._solve_args = np.array(
             [cfg.balance.contact_damping, float(cfg.balance.regularization) ** 2]
         )
@@ -258,7 +258,7 @@ def _stance_torques(
     ``cop_args``: (β, half-length, half-width) of the CoP law; ``height_args``: (nominal CoM
     height, reach · leg length); ``solve_args``: (contact damping, regularization²).
     """
-    cx, cy, _, _ = _dcm_cop(
+    cx, cy, _, _, ux, uy = _dcm_cop(
         com, com_vel, foot_pos, foot_rot, foot_pos[0], foot_pos[1], cop_args[0], cop_args[1],
         cop_args[2], gravity,
     )  # fmt: skip
@@ -275,7 +275,7 @@ def _stance_torques(
             + joint_kd * (path[1, i] - qd[leg0 + i])
         )
     return _single_support(
-        com, com_vel, base_ang_vel, base_rot, foot_pos, foot_lin_vel, foot_ang_vel, cx, cy,
-        height, yaw, gains, m, bias, jc, jc_dv, jf, jf_dv, qdd,
+        com, com_vel, base_ang_vel, base_rot, foot_pos, foot_lin_vel, foot_ang_vel, cx, cy, ux,
+        uy, height, yaw, gains, m, bias, jc, jc_dv, jf, jf_dv, qdd,
         sup0, fre0, True, solve_args[0], solve_args[1], mass, gravity, tau,
     )  # fmt: skip

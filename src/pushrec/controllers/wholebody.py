@@ -379,6 +379,8 @@ def single_support(
         foot.ang_vel,
         float(cop_xy[0]),
         float(cop_xy[1]),
+        float(cop_xy[0]),
+        float(cop_xy[1]),
         float(com_height),
         float(yaw),
         gain_vector(gains),
@@ -407,6 +409,8 @@ def _single_support(
     foot_ang_vel: np.ndarray,
     cop_x: float,
     cop_y: float,
+    goal_x: float,
+    goal_y: float,
     com_height: float,
     yaw: float,
     gains: np.ndarray,
@@ -429,8 +433,8 @@ def _single_support(
     """:func:`single_support`, compiled: the ground wrench, then the whole-body solve."""
     wrench = np.empty(6)
     _ground_wrench(
-        com, com_vel, base_ang_vel, base_rot, foot_pos, cop_x, cop_y, com_height, yaw, gains,
-        mass, gravity, wrench,
+        com, com_vel, base_ang_vel, base_rot, foot_pos, cop_x, cop_y, goal_x, goal_y, com_height,
+        yaw, gains, mass, gravity, wrench,
     )  # fmt: skip
     support_vel = np.empty(6)
     support_vel[0:3] = foot_lin_vel

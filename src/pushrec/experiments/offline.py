@@ -122,7 +122,7 @@ def train(
     per_push = []
     for i, p in enumerate(pushes):
         block = grid.results[i * n : (i + 1) * n]
-        centroid = ev.capture_centroid(offsets, block)
+        centroid = ev.capture_target(offsets, block, proto.target.rule, proto.target.tolerance)
         decision = nominal.results[i].decision
         per_push.append((p, block, centroid, nominal.results[i]))
         if centroid is not None and decision is not None:
