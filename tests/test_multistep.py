@@ -36,22 +36,21 @@ def three_steps(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
     sim.close()
 
 
-# 250 N forward and to the left: the pure-LIPM step lands where one stance cannot stop the
-# robot.
-FORWARD_250 = PushSpec(force=250.0, angle_deg=18.0, duration=0.05)
+# 300 N backward: the pure-LIPM step lands where one stance cannot stop the robot.
+BACKWARD_300 = PushSpec(force=300.0, angle_deg=180.0, duration=0.05)
 
 
 @pytest.mark.slow
 def test_a_push_one_step_cannot_stop_is_stopped_by_a_second_step_with_the_other_foot(
     sim: Simulation, three_steps: Simulation
 ) -> None:
-    one = sim.run(TrialSpec(push=FORWARD_250, offset=(0.0, 0.0)))
+    one = sim.run(TrialSpec(push=BACKWARD_300, offset=(0.0, 0.0)))
     assert (one.outcome, one.steps) == ("stepped", 1)
 
     t_push = three_steps.t0 + float(three_steps.cfg.trial.push_start)
     audit = PhysicsAudit(three_steps, (t_push, t_push + 0.05))
     try:
-        many = three_steps.run(TrialSpec(push=FORWARD_250, offset=(0.0, 0.0), record=True))
+        many = three_steps.run(TrialSpec(push=BACKWARD_300, offset=(0.0, 0.0), record=True))
     finally:
         audit.close()
     assert many.outcome == "stopped"

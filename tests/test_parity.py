@@ -20,7 +20,7 @@ def test_backends_agree_on_touchdown_state_and_outcome(
     rows = compare(lambda b: simulation(compose_cfg, b))
     assert len(rows) >= 12
     assert sum(r.mujoco.outcome == "stopped" for r in rows) >= 4
-    assert sum(r.mujoco.outcome == "fell" for r in rows) >= 4
+    assert sum(r.mujoco.outcome != "stopped" for r in rows) >= 4  # falls and second steps
     # 10 of 12: two simulators differ near a capture region's edge (falls that graze a foot).
     assert sum(r.mujoco.outcome == r.pybullet.outcome for r in rows) >= 10
     for r in rows:
