@@ -173,3 +173,32 @@ def test_a_weak_push_toward_the_support_side_gets_a_late_crossing_step(
     assert r_never.actual_step[1] > support_y - 0.05  # not beyond the sole's far edge
     assert r_late.outcome == "stopped"
     assert r_late.actual_step[1] < support_y - 0.1  # crossed
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("push.target.rule", "middle", "push.target.rule='middle': expected 'centroid'"),
+        ("push.target.tolerance", -0.01, "push.target.tolerance=-0.01: expected a finite"),
+        ("controller.stepping.crossing_window", -1.0, "crossing_window=-1.0: expected"),
+        ("controller.stopping.cmp.max_offset", -0.05, "cmp.max_offset=-0.05: expected"),
+        ("controller.stopping.cmp.max_tilt", 120.0, "cmp.max_tilt=120.0: expected"),
+    ],
+)
+def test_bad_capture_settings_name_the_key_and_what_is_allowed(
+    compose_cfg: Callable[..., DictConfig], key: str, value: object, message: str
+) -> None:
+    from omegaconf import OmegaConf
+
+    from pushrec.config import ConfigError, validate
+
+    cfg = compose_cfg("experiment=offline_smoke")
+    validate(cfg)  # the defaults pass
+    bad = OmegaConf.to_container(cfg)
+    node = bad
+    *path, last = key.split(".")
+    for part in path:
+        node = node[part]
+    node[last] = value
+    with pytest.raises(ConfigError, match=message.replace(".", r"\.").replace("(", r"\(")):
+        validate(OmegaConf.create(bad))

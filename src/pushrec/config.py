@@ -635,6 +635,27 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         lambda x: x in ("single", "double"),
         "'single' (the trailing foot lifted, as after the first step) or 'double' (both feet down)",
     ),
+    (
+        "push.target.rule",
+        lambda x: x in ("centroid", "reachable", "deepest"),
+        "'centroid' (the paper's), 'reachable' or 'deepest' (evaluation.capture_target)",
+    ),
+    ("push.target.tolerance", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
+    (
+        "controller.stepping.crossing_window",
+        lambda x: _is_number(x) and x >= 0,
+        "a finite number of seconds >= 0 (0: off)",
+    ),
+    (
+        "controller.stopping.cmp.max_offset",
+        lambda x: _is_number(x) and x >= 0,
+        "a finite number of metres >= 0",
+    ),
+    (
+        "controller.stopping.cmp.max_tilt",
+        lambda x: _is_number(x) and 0 <= x <= 90,
+        "a number of degrees in [0, 90]",
+    ),
     ("push.test.random.count", lambda x: x >= 1, "a whole number of pushes >= 1"),
     ("grid_sheet.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),
