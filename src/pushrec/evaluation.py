@@ -131,7 +131,7 @@ def capture_target(
         raise ValueError(f"capture target rule {rule!r}: expected one of {', '.join(TARGET_RULES)}")
     if rule == "centroid":
         return capture_centroid(offsets, results)
-    errors = step_errors(results) if len(results) else np.zeros(0)
+    errors = step_errors(results)
     mask = np.array(
         [
             r.outcome == "stopped" and bool(e <= tolerance)

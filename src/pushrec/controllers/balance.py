@@ -109,6 +109,7 @@ def ground_wrench(
         gravity: m/s².
     """
     out = np.empty(6)
+    goal = cop_xy if cop_goal is None else cop_goal
     _ground_wrench(
         state.com,
         state.com_vel,
@@ -117,8 +118,8 @@ def ground_wrench(
         state.feet[support].pos,
         float(cop_xy[0]),
         float(cop_xy[1]),
-        float((cop_xy if cop_goal is None else cop_goal)[0]),
-        float((cop_xy if cop_goal is None else cop_goal)[1]),
+        float(goal[0]),
+        float(goal[1]),
         float(com_height),
         float(yaw),
         gain_vector(gains, cmp),

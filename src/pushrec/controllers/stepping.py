@@ -204,10 +204,15 @@ class SteppingControlSystem:
             or not self.swing.beyond(self.query.decision.lipm_point)
         ):
             return
-        support, free = state.feet[self.support], state.feet[self.free]
-        keep = (support.pos[:2], 2 * self.kin.foot_half + self.cfg.swing.foot_clearance)
-        self.swing = self._trajectory(state.time, free.pos, self.query.desired, keep, True)
+        free = state.feet[self.free].pos
+        keep = self._keep_out(state)
+        self.swing = self._trajectory(state.time, free, self.query.desired, keep, True)
         self._plan_turn(state.time)
+
+    def _keep_out(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
+        """The swing's keep-out box: the support sole's centre and the box's size, m."""
+        size = 2 * self.kin.foot_half + self.cfg.swing.foot_clearance
+        return state.feet[self.support].pos[:2], size
 
     def _steering_gain(self, state: RobotState, ttd: float) -> float:
         """β that sends the LIPM capture point to ``step_distance`` from the support sole.
@@ -274,7 +279,6 @@ class SteppingControlSystem:
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""
         cfg, st = self.cfg, self.cfg.stepping
-        support = state.feet[self.support]
         free = state.feet[self.free]
         t = state.time
         if self.phase is Phase.BALANCE and (
@@ -283,7 +287,7 @@ class SteppingControlSystem:
             self.phase = Phase.SWING
             self.decision_time = t
             sw = cfg.swing
-            keep = (support.pos[:2], 2 * self.kin.foot_half + sw.foot_clearance)
+            keep = self._keep_out(state)
             self.swing = self._trajectory(t, free.pos, free.pos[:2], keep)
             self._ask(state, first=True, contact_time=self.swing.contact_time)
             assert self.query is not None

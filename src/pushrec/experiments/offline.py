@@ -2,9 +2,9 @@
 
 1. Training sweep: every training push stepped to every offset of the grid around the LIPM
    point (trials from the shared results store are re-used).
-2. Per push, the capture region (offsets that stopped) and its centroid → the target offset;
-   the learner fits the decision state (of the push's zero-offset trial) → that offset. The
-   learner sees decision states only, never the push.
+2. Per push, the capture region (offsets that stopped) and its centroid (``push.target``) →
+   the target offset; the learner fits the decision state (of the push's zero-offset trial)
+   → that offset. The learner sees decision states only, never the push.
 3. Test: every test push with pure LIPM and with the learned calculator; the pushes that are
    not training pushes are also reported on their own (``test.heldout``); the paired outcomes
    give an exact McNemar test. ``evaluate.oracle=true`` also sweeps a grid per test push;
@@ -122,11 +122,11 @@ def train(
     per_push = []
     for i, p in enumerate(pushes):
         block = grid.results[i * n : (i + 1) * n]
-        centroid = ev.capture_target(offsets, block, proto.target.rule, proto.target.tolerance)
+        target = ev.capture_target(offsets, block, proto.target.rule, proto.target.tolerance)
         decision = nominal.results[i].decision
-        per_push.append((p, block, centroid, nominal.results[i]))
-        if centroid is not None and decision is not None:
-            samples.append(OffsetSample(decision=decision, offset=centroid))
+        per_push.append((p, block, target, nominal.results[i]))
+        if target is not None and decision is not None:
+            samples.append(OffsetSample(decision=decision, offset=target))
     return {
         "pushes": pushes,
         "offsets": offsets,
