@@ -53,7 +53,11 @@ class _BulletRecorder:
 
 
 class PhysicsAudit:
-    """Wraps ``sim.backend.step`` so that every physics step is checked and integrated.
+    """Checks and integrates every physics step, through the backend's ``physics_step_hook``.
+
+    The backend then steps one physics step at a time but computes what it computes without
+    the audit (the torques and the push's wrench held per call as usual), so the audited
+    trial is the trial itself, to the bit (``test_honest_physics``).
 
     After a trial: ``outside``/``inside`` count the physics steps with an external force
     outside/inside ``window``; ``over`` the steps with an actuator beyond its limit;
@@ -76,7 +80,6 @@ class PhysicsAudit:
         self.impulse = np.zeros(3)
         self.duration = 0.0
         be = sim.backend
-        self._orig = be.step
         self._checkpoints, sim.checkpoints = sim.checkpoints, False
         self._mujoco = isinstance(be, MujocoBackend)
         limits = be.torque_limits
@@ -85,21 +88,18 @@ class PhysicsAudit:
             self._client = be.client  # type: ignore[attr-defined]
             be.client = _BulletRecorder(self._client, self)  # type: ignore[attr-defined]
 
-        def step(torques: np.ndarray, n: int) -> None:
-            for _ in range(n):
-                t = be.time
-                self.step_push = np.zeros(3)
-                self._orig(torques, 1)
-                push, applied, contact = self._read()
-                in_window = window[0] - 1e-9 <= t < window[1] - 1e-9
-                if np.linalg.norm(push) > 0:
-                    self.inside += in_window
-                    self.outside += not in_window
-                self.over += int(np.any(np.abs(applied) > limits + 1e-9))
-                self.impulse += (contact + push) * dt
-                self.duration += dt
+        def on_step(t: float) -> None:
+            push, applied, contact = self._read()
+            self.step_push = np.zeros(3)
+            in_window = window[0] - 1e-9 <= t < window[1] - 1e-9
+            if np.linalg.norm(push) > 0:
+                self.inside += in_window
+                self.outside += not in_window
+            self.over += int(np.any(np.abs(applied) > limits + 1e-9))
+            self.impulse += (contact + push) * dt
+            self.duration += dt
 
-        be.step = step  # type: ignore[method-assign]
+        be.physics_step_hook = on_step
 
     def _read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(external force, actuator torques, floor contact force on the robot) of the step."""
@@ -124,9 +124,9 @@ class PhysicsAudit:
         return self.step_push.copy(), self.sent_torques.copy(), total
 
     def close(self) -> None:
-        """Give the backend its own step and client back."""
+        """Take the hook off and give the backend its client back."""
         be = self.sim.backend
-        be.step = self._orig  # type: ignore[method-assign]
+        be.physics_step_hook = None
         self.sim.checkpoints = self._checkpoints
         if not self._mujoco:
             be.client = self._client  # type: ignore[attr-defined]

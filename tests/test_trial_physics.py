@@ -66,6 +66,39 @@ def test_no_external_force_outside_the_push_and_torques_within_limits(
     assert audit.motor_force == 0.0  # torques only: PyBullet's own motors stay off
 
 
+def test_an_audited_trial_is_the_trial_itself(backend_sim: Simulation) -> None:
+    """The audit observes every physics step and changes nothing, to the bit.
+
+    (A wrapper that stepped the backend one step per call did change it: MuJoCo re-read the
+    push's moment arm at every call instead of once per control tick, PyBullet reported the
+    last step's contact instead of the tick's mean, and a chaotic trial ended differently.)
+    """
+    sim = backend_sim
+    spec = TrialSpec(push=push(350.0, 288.0))  # a crossing step: small differences grow
+    t_push = sim.t0 + float(sim.cfg.trial.push_start)
+    saved, sim.checkpoints = sim.checkpoints, False  # the audit's start: the settled state
+    try:
+        plain = sim.run(spec)
+        audit = PhysicsAudit(sim, (t_push, t_push + 0.05))
+        try:
+            seen = sim.run(spec)
+        finally:
+            audit.close()
+    finally:
+        sim.checkpoints = saved
+    assert audit.inside == 50
+    assert (seen.outcome, seen.end_time, seen.touchdown_time) == (
+        plain.outcome,
+        plain.end_time,
+        plain.touchdown_time,
+    )
+    np.testing.assert_array_equal(seen.actual_step, plain.actual_step)
+    np.testing.assert_array_equal(seen.final_com_vel, plain.final_com_vel)
+    assert seen.stopping_error == plain.stopping_error or (
+        np.isnan(seen.stopping_error) and np.isnan(plain.stopping_error)
+    )
+
+
 # Recoveries that stop. In failed crossing steps the legs flail at their torque limits and the
 # first-order integrators' momentum drift reaches 15-22 % (it halves with the timestep: 22, 9.4,
 # 3.9 % at 1, 0.5, 0.25 ms for 250 N at 300 deg on MuJoCo), a discretisation error, no force.

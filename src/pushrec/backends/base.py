@@ -11,6 +11,7 @@ dofs may use any convention as long as ``Dynamics`` is consistent within itself.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -219,7 +220,12 @@ class SimulatorClock:
     """What every backend shares: the physics step counter, torque limits, the push window.
 
     A backend calls ``super().__init__`` with its robot and timestep, counts its physics steps
-    in ``steps`` and asks :meth:`push_active` at each one.
+    in ``steps`` and asks :meth:`push_active` at each one. ``physics_step_hook`` (None by
+    default) is called after every physics step with the step's start time, s: an observer of
+    the simulator's own data (the test suite's physics audit). Setting it changes nothing of
+    the trial: the backend steps one physics step at a time then, which is the same
+    computation (``mj_step(m, d, n)`` is ``n`` calls of one step), and holds the torques and
+    the push's wrench exactly as it does without it.
 
     Args:
         robot: the robot description (its actuator limits).
@@ -233,6 +239,7 @@ class SimulatorClock:
         self.steps = 0
         self._push: Push | None = None
         self._push_steps = (0, 0)
+        self.physics_step_hook: Callable[[float], None] | None = None
 
     @property
     def timestep(self) -> float:

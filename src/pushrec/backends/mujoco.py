@@ -279,16 +279,33 @@ class MujocoBackend(SimulatorClock):
                     active = s0 <= k
                     chunk = max(1, min(remaining, (s1 if active else s0) - k))
                     self._set_push_force(active)
+            if self.physics_step_hook is not None:
+                self._observed(chunk)  # the same steps, one at a time (counts them)
+            else:
+                if self._fresh:
+                    mujoco.mj_step2(m, d)
+                    self._fresh = False
+                    if chunk > 1:
+                        mujoco.mj_step(m, d, chunk - 1)
+                else:
+                    mujoco.mj_step(m, d, chunk)
+                self.steps += chunk
+            remaining -= chunk
+        self._read_contacts()
+
+    def _observed(self, chunk: int) -> None:
+        """``chunk`` physics steps one at a time, ``physics_step_hook`` after each."""
+        m, d, hook = self.model, self.data, self.physics_step_hook
+        assert hook is not None
+        for _ in range(chunk):
+            t = self.time
             if self._fresh:
                 mujoco.mj_step2(m, d)
                 self._fresh = False
-                if chunk > 1:
-                    mujoco.mj_step(m, d, chunk - 1)
             else:
-                mujoco.mj_step(m, d, chunk)
-            self.steps += chunk
-            remaining -= chunk
-        self._read_contacts()
+                mujoco.mj_step(m, d)
+            self.steps += 1
+            hook(t)
 
     def _read_contacts(self) -> None:
         """Per-foot normal force and CoP from the constraint forces of the last step."""

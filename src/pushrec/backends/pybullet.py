@@ -202,6 +202,7 @@ class PybulletBackend(SimulatorClock):
         forces = self.clip(torques).tolist()
         joints, torque_control = self.joints, pybullet.TORQUE_CONTROL
         contact_sums = self._contact_sums
+        hook = self.physics_step_hook
         # The period's sums per foot: force, then force × the step's CoP (plain floats).
         lf = lx = ly = lz = rf = rx = ry = rz = 0.0
         other = False
@@ -217,6 +218,8 @@ class PybulletBackend(SimulatorClock):
                 )
             step_simulation()
             self.steps += 1
+            if hook is not None:
+                hook(self.time - self._dt)
             a0, a1, a2, a3, b0, b1, b2, b3, touched = contact_sums(contact_points)
             other = other or touched
             # Through the step's CoP (force × CoP, not the moment itself): the numbers of the
