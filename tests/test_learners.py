@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from omegaconf import DictConfig, OmegaConf
 
+from pushrec.config import ConfigError, validate
 from pushrec.learners import base
 from pushrec.learners.base import (
     Learner,
@@ -154,6 +155,15 @@ def test_every_configured_learner_has_its_stated_abilities(
         for ability in (OfflineLearner, OnlineLearner):
             assert isinstance(learner, ability) == (ability in ABILITIES[name]), (name, ability)
         assert learner.file_suffix == SUFFIX[name]
+
+
+@pytest.mark.parametrize("name", ["rbf", "knn", "gp"])
+def test_a_bad_anti_windup_names_the_key(compose_cfg: Callable[..., DictConfig], name: str) -> None:
+    cfg = compose_cfg(f"learner={name}", "learner.anti_windup=-0.1")
+    with pytest.raises(ConfigError, match=r"learner\.anti_windup=-0\.1: expected null .* >= 0"):
+        validate(cfg)  # the run's check, before any trial
+    with pytest.raises(ConfigError, match=r"learner\.anti_windup=-0\.1: expected null"):
+        build(cfg.learner)  # and the learner's own, built directly
 
 
 @pytest.mark.slow  # builds the configured learners

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pushrec.config import ConfigError
 from pushrec.learners.online import correction
 from pushrec.learners.rbf import RbfMemory
 from pushrec.records import DecisionState, TrialResult
@@ -103,6 +104,74 @@ def test_max_correction_caps_the_update_and_keeps_its_direction() -> None:
     # Below the cap the paper's rule is untouched.
     small = result("fell", error=0.05, final=(0.5, 0.0))
     np.testing.assert_allclose(correction(small, 0.6, max_correction=0.1), [0.015, 0.0])
+
+
+def test_anti_windup_takes_back_the_shortfall_of_a_step_that_landed_short() -> None:
+    # Eq. 4 asks for more offset along the fall (ΔV = 0.6·0.2·(1, −0.5) = (0.12, −0.06)); the
+    # foot landed 0.25 m short of the desired step, so the update also takes back the 0.20 m
+    # of that shortfall beyond the 0.05 m tolerance: the next desired step starts from the
+    # step the foot took.
+    r = result("fell")
+    r.desired_step = np.array([0.30, -0.45])
+    r.actual_step = np.array([0.30, -0.20])
+    paper = correction(r, 0.6)
+    wound = correction(r, 0.6, anti_windup=0.05)
+    assert paper is not None and wound is not None
+    np.testing.assert_allclose(paper, [0.12, -0.06])
+    np.testing.assert_allclose(wound, [0.12, -0.06 + 0.20])
+    # Within the tolerance (an ordinary 3 cm tracking error) the paper's rule is untouched.
+    r.actual_step = np.array([0.30, -0.42])
+    np.testing.assert_allclose(correction(r, 0.6, anti_windup=0.05), paper)
+    # No step taken (a fall before touchdown: NaN) gives no correction of the shortfall.
+    r.actual_step = np.full(2, np.nan)
+    np.testing.assert_allclose(correction(r, 0.6, anti_windup=0.05), paper)
+    # A success still gives no update at all.
+    ok = result("stopped")
+    ok.desired_step, ok.actual_step = np.array([0.3, -0.45]), np.array([0.3, -0.2])
+    assert correction(ok, 0.6, anti_windup=0.05) is None
+
+
+def test_a_memory_with_anti_windup_moves_back_toward_the_step_taken() -> None:
+    def grown(anti_windup: float | None) -> RbfMemory:
+        m = RbfMemory(
+            networks=11,
+            bin_width=0.03,
+            count=66,
+            spacing=0.03,
+            radius=0.03,
+            learning_gain=0.6,
+            max_correction=0.1,
+            anti_windup=anti_windup,
+        )
+        m.apply(x, 0.05, np.array([0.0, -0.6]))  # an offset that ran away to the right
+        return m
+
+    r = result("fell", error=0.05, final=(0.0, -0.2))  # Eq. 4: 6 mm further right
+    x = r.decision.lipm_point_rel
+    before = grown(None).predict(x, 0.05)
+    assert before[1] < -0.25
+    r.offset = before
+    r.desired_step = r.decision.lipm_point + before
+    r.actual_step = r.decision.lipm_point + np.array([0.0, -0.1])  # the leg reached 0.1 m
+    paper, wound = grown(None), grown(0.05)
+    paper.update(r)
+    wound.update(r)
+    assert paper.predict(x, 0.05)[1] < before[1]  # Eq. 4: further out, where it cannot step
+    assert wound.predict(x, 0.05)[1] > before[1] + 0.05  # back toward the step it took
+
+
+@pytest.mark.parametrize("bad", [-0.01, "far"])
+def test_a_bad_anti_windup_names_the_key(bad: object) -> None:
+    with pytest.raises(ConfigError, match=r"learner\.anti_windup=.*expected null"):
+        RbfMemory(
+            networks=1,
+            bin_width=0.03,
+            count=3,
+            spacing=0.03,
+            radius=0.03,
+            learning_gain=0.6,
+            anti_windup=bad,  # type: ignore[arg-type]
+        )
 
 
 def test_inputs_outside_the_grid_give_a_bounded_finite_offset() -> None:

@@ -9,6 +9,8 @@ regressor:
 online_features: [lipm_x, lipm_y, com_distance]   # on-line: the RBF memory's input + CoM distance
 learning_gain: 0.6   # K of Eq. 4 (on-line)
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
+anti_windup: 0.05    # m: a foot that landed farther from the desired step: the update starts from
+                      # the step taken (null: off, as the paper; README, "On-line learning")
 refit_every: 1       # refit after every new pair (on-line)
 max_pairs: 2000      # the last pairs kept for a refit (on-line)
 load: null   # a saved learner.skops to start from (checked at start)

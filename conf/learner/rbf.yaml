@@ -10,4 +10,6 @@ spacing: 0.03       # m
 radius: 0.03        # m, r of Eq. 2
 learning_gain: 0.6  # K of Eq. 4
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
+anti_windup: 0.05    # m: a foot that landed farther from the desired step: the update starts from
+                      # the step taken (null: off, as the paper; README, "On-line learning")
 load: null   # a saved learner.npz to start from (checked at start)

@@ -656,6 +656,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         lambda x: _is_number(x) and 0 <= x <= 90,
         "a number of degrees in [0, 90]",
     ),
+    (
+        "learner.anti_windup",
+        lambda x: x is None or (_is_number(x) and x >= 0),
+        "null (off: the paper's rule) or a finite number of metres >= 0",
+    ),
     ("push.test.random.count", lambda x: x >= 1, "a whole number of pushes >= 1"),
     ("grid_sheet.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
     ("push.offsets.n", lambda x: x >= 1, "a whole number of offsets per axis >= 1"),

@@ -149,7 +149,9 @@ def build(cfg: Any) -> Learner | None:
         TypeError: ``_target_`` builds something that is not a :class:`Learner`.
         FileNotFoundError: ``load`` names no file.
         LearnerFileError: ``load`` names a file that is not a learner of the configured class.
+        ConfigError: the learner refuses a value (the message names the key).
     """
+    from hydra.errors import InstantiationException
     from hydra.utils import instantiate
     from omegaconf import OmegaConf
 
@@ -159,7 +161,12 @@ def build(cfg: Any) -> Learner | None:
     node.pop("name", None)
     if not node.get("_target_"):
         return None
-    learner = instantiate(node, _convert_="all")
+    try:
+        learner = instantiate(node, _convert_="all")
+    except InstantiationException as e:
+        if isinstance(e.__cause__, ConfigError):  # the learner's own check: its message
+            raise e.__cause__ from None
+        raise
     if not isinstance(learner, Learner):
         raise TypeError(
             f"learner._target_={node['_target_']} built a {type(learner).__name__}; a learner "

@@ -10,19 +10,45 @@ stopping error and gives no update.
 ``max_correction`` (m, optional) caps ``|ΔV|``. The paper's rule has no cap, but ``δ`` is a
 stopping error (J/kg) times a speed (m/s), so a hard fall can ask for metres of offset in one
 update (far beyond any step the robot can take), and the memory then diverges there.
+
+``anti_windup`` (m, optional) stops the learned offset from running away where the leg cannot
+follow it. A desired step beyond the leg's reach lands short, the push still fails, and Eq. 4
+asks for more of the same offset after every such failure: on the paper's stream the memory
+grew offsets of 0.3–0.4 m sideways for 200–300 N pushes at 315°–330°, which stopped with none
+(README, "On-line learning"). With ``anti_windup`` the update starts from the step the foot took
+instead (back-calculation, as for an integrator whose actuator saturates): when the foot landed
+more than ``anti_windup`` from the desired step, ΔV also takes back the part of the shortfall
+beyond it, so that the offset the learner asks for next is the one realised plus Eq. 4's change.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from pushrec.config import ConfigError
 from pushrec.records import FAILURES, TrialResult
 
 
+def check_anti_windup(value: float | None) -> None:
+    """A clear error for a bad ``learner.anti_windup`` (a distance, m, or null for off)."""
+    if value is not None and not (isinstance(value, int | float) and value >= 0.0):
+        raise ConfigError(
+            f"learner.anti_windup={value!r}: expected null (off: the paper's rule) or a finite "
+            "number of metres >= 0"
+        )
+
+
 def correction(
-    result: TrialResult, gain: float, max_correction: float | None = None
+    result: TrialResult,
+    gain: float,
+    max_correction: float | None = None,
+    anti_windup: float | None = None,
 ) -> np.ndarray | None:
-    """ΔV (2,), m, for one trial (at most ``max_correction`` long), or None for no update."""
+    """ΔV (2,), m, for one trial, or None for no update.
+
+    Eq. 4's change is at most ``max_correction`` long; with ``anti_windup`` the shortfall of
+    the actual step beyond that distance from the desired step is taken back as well.
+    """
     if result.outcome not in FAILURES or result.decision is None:
         return None
     e = float(result.stopping_error)
@@ -33,4 +59,11 @@ def correction(
     size = float(np.hypot(dv[0], dv[1]))
     if max_correction is not None and size > max_correction:
         dv *= max_correction / size
+    if anti_windup is not None:
+        short = np.asarray(result.desired_step, dtype=float) - np.asarray(
+            result.actual_step, dtype=float
+        )
+        miss = float(np.hypot(short[0], short[1]))
+        if np.isfinite(miss) and miss > anti_windup:
+            dv = dv - short * (1.0 - anti_windup / miss)
     return dv

@@ -26,7 +26,7 @@ import numpy as np
 from pushrec.config import ConfigError
 from pushrec.learners import files
 from pushrec.learners.base import OnlineLearner
-from pushrec.learners.online import correction
+from pushrec.learners.online import check_anti_windup, correction
 from pushrec.records import DecisionState, TrialResult
 
 
@@ -41,6 +41,8 @@ class RbfMemory(OnlineLearner):
         radius: r of Eq. 2, m.
         learning_gain: K of Eq. 4.
         max_correction: cap on |ΔV| per update, m (None: the paper's unbounded rule).
+        anti_windup: m; a foot that landed farther than this from the desired step: the update
+            starts from the step taken (:func:`~pushrec.learners.online.correction`; None: off).
     """
 
     file_suffix = "npz"
@@ -55,12 +57,14 @@ class RbfMemory(OnlineLearner):
         radius: float,
         learning_gain: float,
         max_correction: float | None = None,
+        anti_windup: float | None = None,
     ) -> None:
         if networks < 1 or count < 1 or bin_width <= 0 or spacing <= 0 or radius <= 0:
             raise ConfigError("RBF memory needs networks, count >= 1 and positive widths")
+        check_anti_windup(anti_windup)
         self.networks, self.bin_width = networks, bin_width
         self.radius, self.gain = radius, learning_gain
-        self.max_correction = max_correction
+        self.max_correction, self.anti_windup = max_correction, anti_windup
         axis = (np.arange(count) - (count - 1) / 2.0) * spacing
         gx, gy = np.meshgrid(axis, axis, indexing="xy")
         self.centres = np.column_stack([gx.ravel(), gy.ravel()])  # (count², 2)
@@ -97,7 +101,7 @@ class RbfMemory(OnlineLearner):
 
     def update(self, result: TrialResult) -> np.ndarray | None:
         """Learn from one trial (no change after a success); returns the ΔV applied."""
-        dv = correction(result, self.gain, self.max_correction)
+        dv = correction(result, self.gain, self.max_correction, self.anti_windup)
         if dv is None or result.decision is None:
             return None
         self.apply(result.decision.lipm_point_rel, result.decision.com_distance, dv)

@@ -38,7 +38,7 @@ from sklearn.preprocessing import StandardScaler
 from pushrec.learners import features as feats
 from pushrec.learners import files
 from pushrec.learners.base import STATE_OF, OfflineLearner, OnlineLearner
-from pushrec.learners.online import correction
+from pushrec.learners.online import check_anti_windup, correction
 from pushrec.records import DecisionState, OffsetSample, TrialResult
 
 # Types of fitted scikit-learn state that skops does not trust by default (k-d and ball trees,
@@ -99,6 +99,8 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         refit_every: on-line refit after this many new pairs.
         max_pairs: the last pairs an on-line refit uses.
         max_correction: cap on |ΔV| per update, m (None: Eq. 4 unbounded).
+        anti_windup: m; a foot that landed farther than this from the desired step: the update
+            starts from the step taken (:func:`~pushrec.learners.online.correction`; None: off).
     """
 
     file_suffix = "skops"
@@ -113,11 +115,14 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         refit_every: int,
         max_pairs: int,
         max_correction: float | None = None,
+        anti_windup: float | None = None,
     ) -> None:
+        check_anti_windup(anti_windup)
         self.features = feats.check(features)
         self.online_features = feats.check(online_features)
         self.template = regressor
         self.gain, self.max_correction = learning_gain, max_correction
+        self.anti_windup = anti_windup
         self.refit_every, self.max_pairs = refit_every, max_pairs
         self.model: Any = None
         self.model_features: list[str] | None = None  # what ``model`` was fitted on
@@ -142,7 +147,7 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         d = result.decision
         if d is None or not np.all(np.isfinite(result.offset)):
             return None
-        dv = correction(result, self.gain, self.max_correction)
+        dv = correction(result, self.gain, self.max_correction, self.anti_windup)
         if dv is None and result.outcome != "stopped":
             return None
         target = result.offset + (dv if dv is not None else 0.0)
