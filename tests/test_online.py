@@ -52,13 +52,30 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     assert list(pre.force) == list(post.force) and list(pre.angle_deg) == list(post.angle_deg)
     assert not set(trials[trials.phase == "learn"].force) & set(pre.force)  # its own pushes
     assert trials.angle_deg.between(-45, 225).all() and trials.force.between(200, 450).all()
+    # Per direction sector: the frozen phases' pushes, each in one sector, and what learning
+    # gained and lost there adds up to the change in stopped pushes.
+    arcs = ("right", "forward", "left", "backward")
+    assert sum(s[f"online.sector.{a}.post.n"] for a in arcs) == s["post.trials"]
+    for phase, rows in (("pre", pre), ("post", post)):
+        stopped = sum(s[f"online.sector.{a}.{phase}.stopped"] for a in arcs)
+        assert stopped == (rows.outcome == "stopped").sum()
+    for a in arcs:
+        change = s[f"online.sector.{a}.post.stopped"] - s[f"online.sector.{a}.pre.stopped"]
+        assert s[f"online.sector.{a}.post.gained"] - s[f"online.sector.{a}.post.lost"] == change
+    assert s["online.sector.right.post.n"] == 0  # the paper's stream leaves the right sector out
+    assert (first / "fig_online_outcomes.png").stat().st_size > 0
 
     client = MlflowClient(tracking_uri=uri)
     exp = client.get_experiment_by_name("pushrec-online_smoke")
     run = client.search_runs([exp.experiment_id])[0]
     names = {a.path for a in client.list_artifacts(run.info.run_id)}
     names |= {a.path for a in client.list_artifacts(run.info.run_id, "figures")}
-    assert {"figures/fig5_learning_curve.png", "figures/fig6_memory.png", "learner.npz"} <= names
+    assert {
+        "figures/fig5_learning_curve.png",
+        "figures/fig6_memory.png",
+        "figures/fig_online_outcomes.png",
+        "learner.npz",
+    } <= names
     assert run.data.metrics["post.trials"] == 20
 
     again = run_dir(

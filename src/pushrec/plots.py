@@ -508,3 +508,67 @@ def margin_calibration_figure(
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path, dpi=110)
+
+
+def online_outcomes_figure(
+    pushes: Sequence[Any],
+    pre: Sequence[TrialResult],
+    post: Sequence[TrialResult],
+    *,
+    title: str,
+    path: Path,
+) -> Path:
+    """Where on-line learning helped and where it hurt: the frozen phases' pushes, seen from above.
+
+    Three polar panels over the same pushes (direction: 0° forward, up; 90°, the robot's
+    left, to the left; radius: force, N): the outcome before learning, after learning, and
+    the change (gained: stopped only after; lost: stopped only before).
+
+    Args:
+        pushes: the pre phase's pushes (the post phase repeats them), with ``force`` and
+            ``angle_deg``.
+        pre: their results before learning.
+        post: their results after learning.
+        title: figure title.
+        path: PNG to write.
+    """
+    theta = np.radians([float(p.angle_deg) for p in pushes])
+    force = np.array([float(p.force) for p in pushes])
+    before = np.array([r.outcome for r in pre], dtype=object)
+    after = np.array([r.outcome for r in post], dtype=object)
+    styles = {
+        "stopped": ("o", "tab:green", 10),
+        "stepped": ("s", "tab:orange", 12),
+        "fell": ("x", "tab:red", 16),
+    }
+    fig, axes = plt.subplots(1, 3, figsize=(14, 5), subplot_kw={"projection": "polar"})
+    for ax, outcome, name in ((axes[0], before, "before"), (axes[1], after, "after")):
+        for kind, (marker, colour, size) in styles.items():
+            m = outcome == kind
+            ax.scatter(theta[m], force[m], s=size, marker=marker, c=colour, label=kind, lw=0.8)
+        other = ~np.isin(outcome, list(styles))
+        if other.any():  # a timeout (or an error)
+            ax.scatter(theta[other], force[other], s=12, marker="^", c="k", label="other")
+        rate = float(np.mean(outcome == "stopped")) if len(outcome) else float("nan")
+        ax.set_title(f"{name} learning: {100 * rate:.1f} % stopped", fontsize=10)
+    ok_before, ok_after = before == "stopped", after == "stopped"
+    groups = (
+        (ok_before & ok_after, "o", "0.8", 8, "stopped both"),
+        (~ok_before & ~ok_after, "x", "0.55", 12, "failed both"),
+        (~ok_before & ok_after, "^", "tab:green", 22, "gained"),
+        (ok_before & ~ok_after, "v", "tab:red", 22, "lost"),
+    )
+    for m, marker, colour, size, label in groups:
+        axes[2].scatter(
+            theta[m], force[m], s=size, marker=marker, c=colour, lw=0.8,
+            label=f"{label} ({int(m.sum())})",
+        )  # fmt: skip
+    axes[2].set_title("change", fontsize=10)
+    top = float(force.max()) if len(force) else 1.0
+    for ax in axes:
+        ax.set_theta_zero_location("N")  # forward up; counter-clockwise: left to the left
+        ax.set_ylim(0.0, top * 1.05)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=2)
+    fig.suptitle(f"{title} (direction: 0° forward, 90° left; radius: force, N)", fontsize=11)
+    return _save(fig, path, bbox_inches="tight")

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from pushrec import plots
+from pushrec import plots, sectors
 from pushrec.config import OnlineProtocolConfig, to_schema
 from pushrec.learners.base import OnlineLearner, build, fingerprint, require, save_learner
 from pushrec.learners.rbf import RbfMemory
@@ -98,7 +98,9 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
         if store is not None:
             store.close()
     save_learner(learner, out_dir)
-    summary = _summary(cfg, pre, learn_results, learning, post, learner, time.time() - t_start)
+    summary = _summary(
+        cfg, pushes["pre"], pre, learn_results, learning, post, learner, time.time() - t_start
+    )
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
     every = pre.results + learn_results + post.results
     write_summary(out_dir, summary)
@@ -134,8 +136,30 @@ def _rate(results: list[TrialResult]) -> float:
     return float(np.mean([r.outcome == "stopped" for r in results])) if results else float("nan")
 
 
+def _sector_report(
+    cfg: DictConfig,
+    pushes: list[PushSpec],
+    pre: list[TrialResult],
+    post: list[TrialResult],
+) -> dict[str, Any]:
+    """``online.sector.<sector>.<pre|post>.*``: the frozen phases per ``evaluate.sectors``.
+
+    Per sector: the pushes ``n``, how many ``stopped`` before and after learning, E² (mean and
+    median), and for ``post`` how many it ``gained`` (stopped only after) and ``lost``.
+    """
+    before = sectors.Outcomes.from_results(pre)
+    after = sectors.Outcomes.from_results(post)
+    after.flags = {
+        "gained": after.stopped & ~before.stopped,
+        "lost": before.stopped & ~after.stopped,
+    }
+    arcs = sectors.sectors_from_config(cfg.evaluate.sectors)
+    return sectors.report("online", pushes, {"pre": before, "post": after}, arcs, [])
+
+
 def _summary(
     cfg: DictConfig,
+    pushes: list[PushSpec],
     pre: Sweep,
     learn: list[TrialResult],
     learning: LearningSweep,
@@ -175,6 +199,7 @@ def _summary(
         for name, res in (("pre", pre.results), ("learning", learn), ("post", post.results)):
             out[f"{name}.no_fall_rate"] = _no_fall_rate(res)
             out[f"{name}.steps_mean"] = float(np.mean([r.steps for r in res])) if res else np.nan
+    out.update(_sector_report(cfg, pushes, pre.results, post.results))
     if isinstance(learner, RbfMemory):
         every = pre.results + learn + post.results
         idx = [learner.network(r.decision.com_distance) for r in every if r.decision is not None]
@@ -208,6 +233,13 @@ def _outputs(
                 }
             )
     pd.DataFrame(rows).to_csv(out_dir / "trials.csv", index=False)
+    plots.online_outcomes_figure(
+        pushes["pre"],
+        pre,
+        post,
+        title=f"on-line learning, {cfg.learner.name}: the frozen phases' pushes",
+        path=out_dir / "fig_online_outcomes.png",
+    )
     success = np.array([r.outcome == "stopped" for r in pre + learn + post], dtype=float)
     n_pre, n_learn = len(pre), len(learn)
     plots.learning_curve_figure(
