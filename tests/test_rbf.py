@@ -160,7 +160,7 @@ def test_a_memory_with_anti_windup_moves_back_toward_the_step_taken() -> None:
     assert wound.predict(x, 0.05)[1] > before[1] + 0.05  # back toward the step it took
 
 
-@pytest.mark.parametrize("bad", [-0.01, "far"])
+@pytest.mark.parametrize("bad", [-0.01, float("inf"), float("nan"), "far"])
 def test_a_bad_anti_windup_names_the_key(bad: object) -> None:
     with pytest.raises(ConfigError, match=r"learner\.anti_windup=.*expected null"):
         RbfMemory(

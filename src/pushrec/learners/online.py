@@ -23,6 +23,8 @@ beyond it, so that the offset the learner asks for next is the one realised plus
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec.config import ConfigError
@@ -31,7 +33,8 @@ from pushrec.records import FAILURES, TrialResult
 
 def check_anti_windup(value: float | None) -> None:
     """A clear error for a bad ``learner.anti_windup`` (a distance, m, or null for off)."""
-    if value is not None and not (isinstance(value, int | float) and value >= 0.0):
+    ok = isinstance(value, int | float) and math.isfinite(value) and value >= 0.0
+    if value is not None and not ok:
         raise ConfigError(
             f"learner.anti_windup={value!r}: expected null (off: the paper's rule) or a finite "
             "number of metres >= 0"
