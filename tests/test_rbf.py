@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -11,10 +13,12 @@ from pushrec.learners.rbf import RbfMemory
 from pushrec.records import DecisionState, TrialResult
 
 
-def memory() -> RbfMemory:
-    return RbfMemory(
+def memory(**changes: Any) -> RbfMemory:
+    """The paper's memory (§IV-C), with ``changes`` to its arguments."""
+    args: dict[str, Any] = dict(
         networks=11, bin_width=0.03, count=66, spacing=0.03, radius=0.03, learning_gain=0.6
     )
+    return RbfMemory(**(args | changes))
 
 
 def decision(x: tuple[float, float], com_distance: float) -> DecisionState:
@@ -133,16 +137,7 @@ def test_anti_windup_takes_back_the_shortfall_of_a_step_that_landed_short() -> N
 
 def test_a_memory_with_anti_windup_moves_back_toward_the_step_taken() -> None:
     def grown(anti_windup: float | None) -> RbfMemory:
-        m = RbfMemory(
-            networks=11,
-            bin_width=0.03,
-            count=66,
-            spacing=0.03,
-            radius=0.03,
-            learning_gain=0.6,
-            max_correction=0.1,
-            anti_windup=anti_windup,
-        )
+        m = memory(max_correction=0.1, anti_windup=anti_windup)
         m.apply(x, 0.05, np.array([0.0, -0.6]))  # an offset that ran away to the right
         return m
 
@@ -163,15 +158,7 @@ def test_a_memory_with_anti_windup_moves_back_toward_the_step_taken() -> None:
 @pytest.mark.parametrize("bad", [-0.01, float("inf"), float("nan"), "far"])
 def test_a_bad_anti_windup_names_the_key(bad: object) -> None:
     with pytest.raises(ConfigError, match=r"learner\.anti_windup=.*expected null"):
-        RbfMemory(
-            networks=1,
-            bin_width=0.03,
-            count=3,
-            spacing=0.03,
-            radius=0.03,
-            learning_gain=0.6,
-            anti_windup=bad,  # type: ignore[arg-type]
-        )
+        memory(networks=1, count=3, anti_windup=bad)
 
 
 def test_inputs_outside_the_grid_give_a_bounded_finite_offset() -> None:

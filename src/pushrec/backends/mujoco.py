@@ -264,7 +264,6 @@ class MujocoBackend(SimulatorClock):
 
     def step(self, torques: np.ndarray, n: int) -> None:
         """Hold ``torques`` (clipped to the limits) for ``n`` physics steps."""
-        m, d = self.model, self.data
         _clip_into(torques, self._neg_limits, self._limits, self._ctrl)  # clipped
         remaining = n
         while remaining > 0:
@@ -279,33 +278,28 @@ class MujocoBackend(SimulatorClock):
                     active = s0 <= k
                     chunk = max(1, min(remaining, (s1 if active else s0) - k))
                     self._set_push_force(active)
-            if self.physics_step_hook is not None:
-                self._observed(chunk)  # the same steps, one at a time (counts them)
-            else:
-                if self._fresh:
-                    mujoco.mj_step2(m, d)
-                    self._fresh = False
-                    if chunk > 1:
-                        mujoco.mj_step(m, d, chunk - 1)
-                else:
-                    mujoco.mj_step(m, d, chunk)
-                self.steps += chunk
+            hook = self.physics_step_hook
+            if hook is None:
+                self._advance(chunk)
+            else:  # the same steps, one at a time (mj_step(m, d, n) is n one-step calls)
+                for _ in range(chunk):
+                    t = self.time
+                    self._advance(1)
+                    hook(t)
             remaining -= chunk
         self._read_contacts()
 
-    def _observed(self, chunk: int) -> None:
-        """``chunk`` physics steps one at a time, ``physics_step_hook`` after each."""
-        m, d, hook = self.model, self.data, self.physics_step_hook
-        assert hook is not None
-        for _ in range(chunk):
-            t = self.time
-            if self._fresh:
-                mujoco.mj_step2(m, d)
-                self._fresh = False
-            else:
-                mujoco.mj_step(m, d)
-            self.steps += 1
-            hook(t)
+    def _advance(self, n: int) -> None:
+        """``n`` physics steps (the first completes a fresh state's ``mj_step1``), counted."""
+        m, d = self.model, self.data
+        if self._fresh:
+            mujoco.mj_step2(m, d)
+            self._fresh = False
+            if n > 1:
+                mujoco.mj_step(m, d, n - 1)
+        else:
+            mujoco.mj_step(m, d, n)
+        self.steps += n
 
     def _read_contacts(self) -> None:
         """Per-foot normal force and CoP from the constraint forces of the last step."""
