@@ -29,7 +29,12 @@ from pushrec.controllers.swing import (
     _first_clear,
     _linspace_at,
 )
-from pushrec.controllers.wholebody import flight_torques, single_support, support_torques
+from pushrec.controllers.wholebody import (
+    flight_torques,
+    single_support,
+    support_torques,
+    task_scale,
+)
 from pushrec.trial import Simulation
 
 
@@ -210,6 +215,7 @@ def test_own_kinematics_match_the_simulator(sim: Simulation) -> None:
         pos, _ = kin.sole(s.q, side)
         np.testing.assert_allclose(s.base_rot @ pos + s.base_pos, s.feet[side].pos, atol=1e-9)
     np.testing.assert_allclose(s.base_rot @ kin.com(s.q) + s.base_pos, s.com, atol=1e-9)
+    assert kin.torque_limits.tolist() == sim.backend.torque_limits.tolist()
     q = kin.leg_ik("right", np.array([0.05, -0.1, -0.85]), np.eye(3), s.q)
     np.testing.assert_allclose(kin.sole(q, "right")[0], [0.05, -0.1, -0.85], atol=1e-6)
 
@@ -248,6 +254,78 @@ def test_single_support_is_the_balance_law_then_the_solve(sim: Simulation, task:
     )
     fused = single_support(state, dyn, support="right", gravity=ctrl.gravity, **law, **free)
     assert fused.tolist() == stepwise.tolist()
+
+
+def test_task_scale_is_the_largest_share_of_the_task_within_the_limits() -> None:
+    limits = np.array([10.0, 10.0, 10.0])
+    # Within the limits: the whole task.
+    assert task_scale(np.zeros(3), np.array([5.0, -9.0, 0.0]), limits) == 1.0
+    # Joint 1 would reach -20: half the task brings it to -10, the limit.
+    assert task_scale(np.array([0.0, 0.0, 1.0]), np.array([4.0, -20.0, 1.0]), limits) == 0.5
+    # A joint the support wrench alone drives past its limit (12) may stay there, not go on.
+    tau0, tau1 = np.array([12.0, 0.0, 0.0]), np.array([16.0, 2.0, 0.0])
+    assert task_scale(tau0, tau1, limits) == 0.0
+    # ...and a task that brings it back toward the limit is taken whole.
+    assert task_scale(tau0, np.array([8.0, 2.0, 0.0]), limits) == 1.0
+
+
+def test_a_scaled_swing_task_keeps_the_torques_within_the_limits(sim: Simulation) -> None:
+    """With ``torque_limits`` the free foot's task yields; the support wrench's torques stay."""
+    state = sim.initial_state()
+    dyn = sim.backend.dynamics()
+    ctrl, foot = sim.ctrl, state.feet["right"]
+    limits = sim.kin.torque_limits
+    law = {
+        "cop_xy": foot.pos[:2],
+        "com_height": 0.9,
+        "yaw": 0.0,
+        "gains": ctrl.balance,
+        "gravity": ctrl.gravity,
+    }
+    hard = np.array([0.0, -300.0, 0.0, 0.0, 0.0, 0.0])  # 30 g sideways: past the hip's limits
+    full = single_support(state, dyn, support="right", free_acc=hard, **law)
+    none = single_support(state, dyn, support="right", free_acc=np.zeros(6), **law)
+    assert np.any(np.abs(full) > limits)  # the case the scaling is for
+    assert np.all(np.abs(none) <= limits)
+    scaled = single_support(state, dyn, support="right", free_acc=hard, torque_limits=limits, **law)
+    assert np.all(np.abs(scaled) <= limits + 1e-9)
+    assert np.max(np.abs(scaled) / limits) > 1.0 - 1e-9  # as much of the task as fits
+    alpha = task_scale(none, full, limits)
+    assert 0.0 < alpha < 1.0
+    np.testing.assert_allclose(scaled, none + alpha * (full - none), atol=1e-9)
+    # The torques are affine in the task: the scaled task's own solve gives the same torques.
+    direct = single_support(state, dyn, support="right", free_acc=alpha * hard, **law)
+    np.testing.assert_allclose(scaled, direct, atol=1e-6)
+    # A task within the limits is left alone.
+    easy = np.array([0.0, -1.0, 0.0, 0.0, 0.0, 0.0])
+    plain = single_support(state, dyn, support="right", free_acc=easy, **law)
+    same = single_support(state, dyn, support="right", free_acc=easy, torque_limits=limits, **law)
+    assert same.tolist() == plain.tolist()
+
+
+@pytest.mark.parametrize("scaling", [False, True])
+def test_the_stepping_controller_scales_its_swing_only_when_asked(
+    compose_cfg: Callable[..., DictConfig], monkeypatch: pytest.MonkeyPatch, scaling: bool
+) -> None:
+    """``controller.stepping.task_scaling`` hands the torque limits to the solve, or not."""
+    from pushrec.controllers import wholebody
+    from pushrec.records import PushSpec, TrialSpec
+
+    shares: list[float] = []
+
+    def spy(tau0: np.ndarray, tau1: np.ndarray, limits: np.ndarray) -> float:
+        shares.append(task_scale(tau0, tau1, limits))
+        return shares[-1]
+
+    monkeypatch.setattr(wholebody, "task_scale", spy)
+    sim = Simulation(compose_cfg(f"controller.stepping.task_scaling={str(scaling).lower()}"))
+    push = PushSpec(550.0, 0.0, 0.05, (0.0, 0.0, 0.0))  # a long step: the swing hip saturates
+    sim.run(TrialSpec(push=push, offset=(0.0, 0.0)))
+    sim.close()
+    if scaling:
+        assert shares and min(shares) < 1.0
+    else:
+        assert shares == []
 
 
 def _airborne(s: RobotState, side: str, t: float) -> RobotState:

@@ -68,6 +68,13 @@ stepping:                # π_step: balance, then the capture step
                          # touchdown onto the desired step (a 2-D DCM solve, clamped to the
                          # sole); the query still predicts the LIPM point with the β law above.
                          # false: the β law steers the swing too (README, "Results")
+  task_scaling: false    # true: the swing foot's task is scaled down where it would drive a
+                         # joint torque past its limit (the torques the support wrench needs
+                         # come first); false: the actuators clip what the solve asks for, and
+                         # in a crossing swing the support foot rolls. true lifts pure LIPM
+                         # from 97 to 104 of the 180 test pushes but GP / kNN from 121 / 121 to
+                         # 119 / 120 and on-line RBF post from 91.3 to 89.1 % (the scaled foot
+                         # lags and lands short; README, "Torque limits in the swing")
   crossing: true         # a push towards the support side gets a crossing step; false: the
                          # swing rule's nearest spot, a tandem step ahead of the support shin
                          # (with trial.max_steps > 1 the next step, with the other foot, then

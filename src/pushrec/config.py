@@ -173,6 +173,7 @@ class SteppingConfig:
     crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal
     swing_cop_gain_range: list[float] = MISSING  # [min, max] of β during the swing
     track_step: bool = MISSING  # during the swing the support CoP sends ξ onto the desired step
+    task_scaling: bool = MISSING  # the swing foot's task yields where it would pass a torque limit
     foot: FootTaskConfig = field(default_factory=FootTaskConfig)
 
 

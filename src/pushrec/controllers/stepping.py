@@ -348,4 +348,5 @@ class SteppingControlSystem:
             free_acc=free_acc,
             gains=self._balance_gains(),
             gravity=cfg.gravity,
+            torque_limits=self.kin.torque_limits if st.task_scaling else None,
         )

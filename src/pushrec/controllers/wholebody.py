@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from pushrec.backends.base import N_BASE, Dynamics, RobotState
+from pushrec.backends.base import N_BASE, Dynamics, FootState, RobotState
 from pushrec.config import BalanceConfig
 from pushrec.controllers.balance import _ground_wrench, gain_vector
 from pushrec.controllers.kinematics import Kinematics
@@ -357,17 +357,61 @@ def single_support(
     free_qdd: np.ndarray | None = None,
     gains: BalanceConfig,
     gravity: float,
+    torque_limits: np.ndarray | None = None,
 ) -> np.ndarray:
     """Balance law + inverse dynamics: the joint torques of one control tick.
 
     One compiled call: the ground wrench of :func:`~pushrec.controllers.balance.ground_wrench`
-    and the solve of :func:`support_torques`.
+    and the solve of :func:`support_torques`. With ``torque_limits`` (N·m, joint order) the
+    free foot's task is scaled down (:func:`task_scale`) where it would drive a joint torque
+    beyond its limit: the support wrench comes first.
     """
     joint_space = free_qdd is not None
     if not joint_space:
         assert free_acc is not None, "give free_acc or free_qdd"
     free = "left" if support == "right" else "right"
     foot = state.feet[support]
+    task = np.asarray(free_qdd if joint_space else free_acc, dtype=float)
+    args = (state, dyn, support, free, foot, cop_xy, com_height, yaw)
+    tau = _solve_single(*args, task, joint_space, gains, gravity)
+    if torque_limits is not None and np.any(np.abs(tau) > torque_limits):
+        tau0 = _solve_single(*args, np.zeros_like(task), joint_space, gains, gravity)
+        alpha = task_scale(tau0, tau, torque_limits)
+        tau = tau0 + alpha * (tau - tau0)
+    return tau
+
+
+def task_scale(tau0: np.ndarray, tau1: np.ndarray, limits: np.ndarray) -> float:
+    """The largest α in [0, 1] with ``|τ0 + α(τ1 − τ0)| ≤ max(limit, |τ0|)`` for every joint.
+
+    τ is affine in the free foot's task, so τ0 (no task) and τ1 (the full task) give every α.
+    """
+    bound = np.maximum(limits, np.abs(tau0))
+    d = tau1 - tau0
+    alpha = 1.0
+    for t0, di, b in zip(tau0.tolist(), d.tolist(), bound.tolist(), strict=True):
+        if di > 1e-12:
+            alpha = min(alpha, (b - t0) / di)
+        elif di < -1e-12:
+            alpha = min(alpha, (-b - t0) / di)
+    return max(alpha, 0.0)
+
+
+def _solve_single(
+    state: RobotState,
+    dyn: Dynamics,
+    support: str,
+    free: str,
+    foot: FootState,
+    cop_xy: np.ndarray,
+    com_height: float,
+    yaw: float,
+    task: np.ndarray,
+    joint_space: bool,
+    gains: BalanceConfig,
+    gravity: float,
+) -> np.ndarray:
+    """:func:`single_support`'s one compiled call for one free-foot task."""
     tau = np.empty(dyn.mass_matrix.shape[0] - N_BASE)
     ok = _single_support(
         state.com,
@@ -385,7 +429,7 @@ def single_support(
         float(yaw),
         gain_vector(gains),
         *eom_args(dyn, support, free),
-        np.asarray(free_qdd if joint_space else free_acc, dtype=float),
+        task,
         _LEG0[support],
         _LEG0[free],
         joint_space,
