@@ -104,17 +104,18 @@ def test_online_learning_helps_on_five_smoke_streams(tmp_path) -> None:
     tracks the step (this stop's), seed 0 goes from 0.8 to 0.7 while the others gain.
     """
     rates = []
+    pushrec(  # one multirun: one process for the five streams
+        "-m",
+        "experiment=online_smoke",
+        "learner=knn",
+        "push.seed=0,1,2,3,4",
+        f"cache.dir={tmp_path}/cache",
+        "tracking=none",
+        f"hydra.sweep.dir={tmp_path}/k",
+    )
     for seed in range(5):
-        d = run_dir(
-            pushrec(
-                "experiment=online_smoke",
-                "learner=knn",
-                f"push.seed={seed}",
-                f"cache.dir={tmp_path}/cache",
-                "tracking=none",
-                f"hydra.run.dir={tmp_path}/k{seed}",
-            )
-        )
+        d = tmp_path / "k" / str(seed)  # the basic launcher numbers the jobs in sweep order
+        assert f"push.seed={seed}" in (d / ".hydra" / "overrides.yaml").read_text()
         s = json.loads((d / "summary.json").read_text())
         assert s["learner"] == "knn" and s["learning.trials"] == 40 and s["post.trials"] == 20
         assert s["learning.errors"] == s["post.errors"] == 0
