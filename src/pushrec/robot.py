@@ -109,6 +109,11 @@ class RobotDescription:
                 return lk
         raise KeyError(f"no link {name!r}; links are {[lk.name for lk in self.links]}")
 
+    def torque_limits(self) -> np.ndarray:
+        """(12,) actuator torque limits, N·m, in :func:`joint_names` order."""
+        limit = {lk.joint: lk.torque_limit for lk in self.links if lk.joint}
+        return np.array([limit[n] for n in joint_names()], dtype=float)
+
 
 def _joint_range(cfg: RobotConfig, jtype: str, side: str) -> tuple[float, float]:
     lo, hi = getattr(cfg.joints, jtype).range_deg

@@ -233,8 +233,7 @@ class SimulatorClock:
     """
 
     def __init__(self, robot: rb.RobotDescription, timestep: float) -> None:
-        limit = {lk.joint: lk.torque_limit for lk in robot.links if lk.joint}
-        self._limits = np.array([limit[n] for n in rb.joint_names()], dtype=float)
+        self._limits = robot.torque_limits()
         self._dt = float(timestep)
         self.steps = 0
         self._push: Push | None = None

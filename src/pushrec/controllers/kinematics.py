@@ -166,8 +166,7 @@ class Kinematics:
         }
         by_joint = {lk.joint: lk.range_deg for lk in desc.links if lk.joint}
         self.joint_ranges = np.radians(np.array([by_joint[n] for n in names]))  # (12, 2), rad
-        limit = {lk.joint: lk.torque_limit for lk in desc.links if lk.joint}
-        self.torque_limits = np.array([limit[n] for n in names], dtype=float)  # (12,), N·m
+        self.torque_limits = desc.torque_limits()  # (12,), N·m, in ``names`` order
 
     def frames(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Each link's frame (position, rotation) in the torso frame."""
