@@ -21,12 +21,20 @@ def test_backends_agree_on_touchdown_state_and_outcome(
     assert len(rows) >= 12
     assert sum(r.mujoco.outcome == "stopped" for r in rows) >= 4
     assert sum(r.mujoco.outcome != "stopped" for r in rows) >= 4  # falls and second steps
-    # 10 of 12: two simulators differ near a capture region's edge (falls that graze a foot).
-    assert sum(r.mujoco.outcome == r.pybullet.outcome for r in rows) >= 10
     for r in rows:
-        label = f"{r.force} N at {r.angle_deg}°, offset {r.offset}"
+        label = f"{r.force} N at {r.angle_deg}°, offset {r.offset}: {r.mujoco.outcome} on "
+        label += f"MuJoCo, {r.pybullet.outcome} on PyBullet"
         assert np.isfinite(r.mujoco.touchdown_time), label
         assert np.isfinite(r.pybullet.touchdown_time), label
         # 2 cm and 10 %: soft (MuJoCo) against rigid (PyBullet) stance contact and cone shapes.
         assert r.com_gap < 0.02, label
         assert r.velocity_gap < 0.10, label
+        # What learning reads, on every case: whether the one step stopped the robot, and the
+        # stopping error (Eq. 1's minimum over the stance) within 25 % (+1 mJ/kg).
+        assert (r.mujoco.outcome == "stopped") == (r.pybullet.outcome == "stopped"), label
+        e_m, e_p = r.mujoco.stopping_error, r.pybullet.stopping_error
+        assert abs(e_m - e_p) <= 1e-3 + 0.25 * max(e_m, e_p), label
+        # Not compared: how a failed stance ends (`stepped` or `fell`). Once the support foot
+        # rolls over, whether the trailing foot meets the floor before the torso passes the
+        # fall line differs between the soft and the rigid contact (3 of 12 on one machine
+        # kind, 2 on another); the outcome's kind is in the label of any failure above.

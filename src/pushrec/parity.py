@@ -83,7 +83,11 @@ def table(rows: Sequence[ParityCase]) -> str:
             f"| {100 * r.com_gap:.1f} | {100 * r.velocity_gap:.1f} |"
         )
     agree = sum(r.mujoco.outcome == r.pybullet.outcome for r in rows)
-    lines.append(f"\n{agree} of {len(rows)} outcomes agree.")
+    stops = sum((r.mujoco.outcome == "stopped") == (r.pybullet.outcome == "stopped") for r in rows)
+    lines.append(
+        f"\n{stops} of {len(rows)} agree on whether the step stopped the robot; "
+        f"{agree} of {len(rows)} outcomes agree exactly."
+    )
     return "\n".join(lines)
 
 
