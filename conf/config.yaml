@@ -78,6 +78,10 @@ evaluate:
     - {name: 150-250, min: 150.0, max: 250.0}
     - {name: 300-400, min: 300.0, max: 400.0}
     - {name: 450-550, min: 450.0, max: 550.0}
+  # A test push whose support foot was off the floor this long (s) or longer during a swing
+  # counts as support_lost (summary test.sector.<name>.<who>.support_lost; test.csv has each
+  # trial's <who>_support_air_time): three control ticks, longer than an impact's bounce.
+  support_lost_after: 0.03
 
 filmstrip:
   frame_interval: 0.04   # s between frames (paper Fig. 1)

@@ -34,6 +34,14 @@ def _check_set(s: dict, prefix: str, table: pd.DataFrame) -> None:
             assert (mse is None) == (med is None)  # both or neither (no stance in the sector)
             assert mse is None or (mse >= 0 and med >= 0)
         assert sum(s[f"{prefix}.band.{b}.{who}.n"] for b in BANDS) <= n
+    # The support lost in a swing: test.csv's air times against the summary's counts.
+    for who in ("lipm", "learned"):
+        air = table[f"{who}_support_air_time"]
+        assert (air >= 0).all() and (air < 5.0).all()  # s, at most a trial's length
+        lost = [s[f"{prefix}.sector.{name}.{who}.support_lost"] for name in SECTORS]
+        assert sum(lost) == int((air >= 0.03 - 1e-9).sum())
+        for name in SECTORS:
+            assert lost[SECTORS.index(name)] <= s[f"{prefix}.sector.{name}.{who}.n"]
     for name in SECTORS:
         k = f"{prefix}.sector.{name}.oracle."
         assert s[k + "stopped_actual"] <= s[k + "stopped"]

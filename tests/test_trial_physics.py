@@ -269,3 +269,35 @@ def test_a_numerical_blow_up_is_an_error_outcome_not_a_crash(compose_cfg: Callab
         assert sim.run(TrialSpec(push=push(0.0, 0.0))).outcome == "stopped"
     finally:
         sim.close()
+
+
+def _air_from_timeseries(r: TrialResult) -> float:
+    """The support foot's longest time off the floor in a swing, from the recorded ticks."""
+    ts = r.timeseries
+    assert ts is not None
+    longest, since = 0.0, None
+    for t, phase, side, *forces in zip(
+        ts["time"], ts["phase"], ts["support"], ts["left_force"], ts["right_force"], strict=True
+    ):
+        force = forces[0] if side == "left" else forces[1]
+        if phase == "swing" and force <= 0.0:
+            since = t if since is None else since
+        elif since is not None:
+            longest, since = max(longest, t - since), None
+    if since is not None:
+        longest = max(longest, r.end_time - since)
+    return longest
+
+
+def test_support_air_time_sees_a_crossing_swing_lose_the_support_foot(sim: Simulation) -> None:
+    # 350 N backward-right: the left leg crosses, the right (support) sole rolls over its edge
+    # and leaves the floor before the step lands. 150 N to the left: it never leaves.
+    lost = sim.run(TrialSpec(push=push(350.0, 252.0), record=True))
+    kept = sim.run(TrialSpec(push=push(150.0, 90.0), record=True))
+    assert lost.support_air_time >= 0.05, lost.support_air_time
+    assert kept.support_air_time == 0.0 and kept.outcome == "stopped"
+    for r in (lost, kept):
+        assert r.support_air_time == pytest.approx(_air_from_timeseries(r), abs=1e-9)
+        assert r.summary()["support_air_time"] == r.support_air_time
+    # Recording the ticks changes nothing.
+    assert sim.run(TrialSpec(push=push(350.0, 252.0))).support_air_time == lost.support_air_time

@@ -533,6 +533,7 @@ class EvaluateConfig:
     figure_push: list[float] = MISSING  # [force N, direction deg] of the push in Fig. 2
     sectors: list[SectorConfig] = MISSING  # a direction on an edge goes to the first listed
     force_bands: list[ForceBandConfig] = MISSING  # a push may be in several bands, or none
+    support_lost_after: float = MISSING  # s off the floor in a swing: the support was lost
 
 
 @dataclass
@@ -680,6 +681,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "a finite number of metres >= 0",
     ),
     ("evaluate.oracle_wide.columns", lambda x: x >= 1, "a whole number of panels per row >= 1"),
+    (
+        "evaluate.support_lost_after",
+        lambda x: _is_number(x) and x > 0,
+        "a finite number of seconds > 0",
+    ),
     ("online.phases.pre", lambda x: x >= 0, "a whole number of trials >= 0"),
     ("online.phases.learn", lambda x: x >= 0, "a whole number of trials >= 0"),
     ("online.phases.post", lambda x: x >= 0, "a whole number of trials >= 0"),

@@ -1,8 +1,9 @@
 """What a trial keeps of its ticks: the time series (on request) and the states its result needs.
 
 :class:`TrialRecorder` sees every control tick after the controller ran; it notes the
-touchdown (the first tick of the stopping stance; the pre-impact CoM state is the tick before)
-and, with ``record=true``, one row per tick. :meth:`TrialRecorder.result` assembles the
+touchdown (the first tick of the stopping stance; the pre-impact CoM state is the tick before),
+the support foot's time off the floor during swings (:class:`SupportAirTime`) and, with
+``record=true``, one row per tick. :meth:`TrialRecorder.result` assembles the
 :class:`~pushrec.records.TrialResult` from the outcome, the control systems' reports and the
 end rules' top of stance.
 """
@@ -43,6 +44,34 @@ class ControlReport(Protocol):
     def steps(self) -> int: ...  # noqa: D102
 
 
+class SupportAirTime:
+    """The longest time the support foot is off the floor while the swing foot is in the air.
+
+    Fed one control tick at a time: an interval off the floor runs from the first tick the
+    support foot is out of contact to the first tick it is back, or the swing ends (touchdown:
+    the phase leaves ``swing``), or the trial ends (:meth:`close`). One tick off counts as one
+    control period (the time to the next tick).
+    """
+
+    def __init__(self) -> None:
+        self.longest = 0.0  # s
+        self._since: float | None = None  # when the current interval began
+
+    def update(self, time: float, swing: bool, support_in_contact: bool) -> None:
+        """One tick: whether the robot is in a swing and the support foot in contact."""
+        if swing and not support_in_contact:
+            if self._since is None:
+                self._since = time
+        else:
+            self.close(time)
+
+    def close(self, time: float) -> None:
+        """End the current interval (if any) at ``time``."""
+        if self._since is not None:
+            self.longest = max(self.longest, time - self._since)
+            self._since = None
+
+
 class TrialRecorder:
     """Per-tick record of one trial.
 
@@ -57,6 +86,7 @@ class TrialRecorder:
         self.rows: dict[str, list[Any]] | None = {} if timeseries else None
         self.limits = torque_limits
         self.touchdown: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.support_air = SupportAirTime()
         self._prev: RobotState | None = None
 
     def tick(self, s: RobotState, control: ControlReport, tau: np.ndarray) -> None:
@@ -65,6 +95,8 @@ class TrialRecorder:
             before = self._prev if self._prev is not None else s
             step = s.feet[control.support].pos[:2].copy()
             self.touchdown = (s.time, step, before.com.copy(), before.com_vel.copy())
+        swing = control.phase is Phase.SWING
+        self.support_air.update(s.time, swing, s.feet[control.support].in_contact)
         if self.rows is not None:
             self._row(s, control, np.clip(tau, -self.limits, self.limits))
         self._prev = s
@@ -101,6 +133,8 @@ class TrialRecorder:
         res.end_time = end.time - t0
         res.final_com_vel = end.com_vel.copy()
         res.steps = control.steps
+        self.support_air.close(end.time)
+        res.support_air_time = self.support_air.longest
         if control.decision_time is not None:
             res.decision_time = control.decision_time - t0
         if (q := control.query) is not None:

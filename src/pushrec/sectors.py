@@ -134,13 +134,24 @@ class Outcomes:
     flags: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
-    def from_results(cls, results: Sequence[TrialResult]) -> Outcomes:
-        """The outcomes of one trial per push."""
+    def from_results(
+        cls, results: Sequence[TrialResult], *, support_lost_after: float | None = None
+    ) -> Outcomes:
+        """The outcomes of one trial per push.
+
+        With ``support_lost_after`` (s), the flag ``support_lost``: the support foot was off the
+        floor for that long or longer during a swing (``TrialResult.support_air_time``).
+        """
         e = np.array([r.stopping_error for r in results], dtype=float)
+        flags = {}
+        if support_lost_after is not None:
+            air = np.array([r.support_air_time for r in results], dtype=float)
+            flags["support_lost"] = air >= support_lost_after - 1e-9
         return cls(
             stopped=np.array([r.outcome == "stopped" for r in results], dtype=bool),
             sq_error=e**2,
             step_error=step_errors(results),
+            flags=flags,
         )
 
 

@@ -188,7 +188,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                             out_dir,
                         )
                     )
-            summary.update(_sector_report(name, ts, sectors, bands))
+            lost_after = float(cfg.evaluate.support_lost_after)
+            summary.update(_sector_report(name, ts, sectors, bands, lost_after))
             summary.update(_steps_summary(name, ts, int(tcfg.trial.max_steps)))
             if margin is not None:
                 summary.update(_margin_report(name, ts, margin, tr, out_dir))
@@ -402,10 +403,11 @@ def _sector_report(
     ts: dict[str, Any],
     sectors: list[sec.Sector],
     bands: list[sec.ForceBand],
+    support_lost_after: float,
 ) -> dict[str, Any]:
     outcomes = {
-        "lipm": sec.Outcomes.from_results(ts["lipm"]),
-        "learned": sec.Outcomes.from_results(ts["learned"]),
+        who: sec.Outcomes.from_results(ts[who], support_lost_after=support_lost_after)
+        for who in ("lipm", "learned")
     }
     if ts["oracle"] is not None:
         outcomes["oracle"] = ts["oracle"].outcomes()
@@ -423,6 +425,7 @@ def _row(prefix: str, r: TrialResult) -> dict[str, Any]:
         f"{prefix}desired_y": r.desired_step[1],
         f"{prefix}actual_x": r.actual_step[0],
         f"{prefix}actual_y": r.actual_step[1],
+        f"{prefix}support_air_time": r.support_air_time,
     }
 
 
