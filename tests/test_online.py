@@ -59,6 +59,8 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
     for phase, rows in (("pre", pre), ("post", post)):
         stopped = sum(s[f"online.sector.{a}.{phase}.stopped"] for a in arcs)
         assert stopped == (rows.outcome == "stopped").sum()
+        lost = sum(s[f"online.sector.{a}.{phase}.support_lost"] for a in arcs)
+        assert lost == (rows.support_air_time >= 0.03 - 1e-9).sum()
     for a in arcs:
         change = s[f"online.sector.{a}.post.stopped"] - s[f"online.sector.{a}.pre.stopped"]
         assert s[f"online.sector.{a}.post.gained"] - s[f"online.sector.{a}.post.lost"] == change

@@ -145,14 +145,17 @@ def _sector_report(
     """``online.sector.<sector>.<pre|post>.*``: the frozen phases per ``evaluate.sectors``.
 
     Per sector: the pushes ``n``, how many ``stopped`` before and after learning, E² (mean and
-    median), and for ``post`` how many it ``gained`` (stopped only after) and ``lost``.
+    median), ``support_lost`` (the support foot off the floor in a swing for
+    ``evaluate.support_lost_after`` or longer), and for ``post`` how many it ``gained`` (stopped
+    only after) and ``lost``.
     """
-    before = sectors.Outcomes.from_results(pre)
-    after = sectors.Outcomes.from_results(post)
-    after.flags = {
-        "gained": after.stopped & ~before.stopped,
-        "lost": before.stopped & ~after.stopped,
-    }
+    lost_after = float(cfg.evaluate.support_lost_after)
+    before = sectors.Outcomes.from_results(pre, support_lost_after=lost_after)
+    after = sectors.Outcomes.from_results(post, support_lost_after=lost_after)
+    after.flags.update(
+        gained=after.stopped & ~before.stopped,
+        lost=before.stopped & ~after.stopped,
+    )
     arcs = sectors.sectors_from_config(cfg.evaluate.sectors)
     return sectors.report("online", pushes, {"pre": before, "post": after}, arcs, [])
 
@@ -230,6 +233,7 @@ def _outputs(
                     "offset_x": r.offset[0],
                     "offset_y": r.offset[1],
                     "com_distance": r.decision.com_distance if r.decision else np.nan,
+                    "support_air_time": r.support_air_time,
                 }
             )
     pd.DataFrame(rows).to_csv(out_dir / "trials.csv", index=False)
