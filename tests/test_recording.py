@@ -49,8 +49,9 @@ def test_the_sector_report_counts_lost_supports_from_the_threshold() -> None:
             ]
         )
     )
-    pushes = [PushSpec(force=300.0, angle_deg=a, duration=0.05) for a in (270, 250, 0, 90)]
+    pushes = [PushSpec(force=300.0, angle_deg=a, duration=0.05) for a in (270, 250, 260, 0, 90)]
     results = [TrialResult(outcome="fell", support_air_time=x) for x in (0.2, 0.03, 0.02, 0.0)]
+    results.insert(2, TrialResult(outcome="error"))  # not measured (NaN): not counted
     out = report(
         "t", pushes, {"x": Outcomes.from_results(results, support_lost_after=0.03)}, arcs, []
     )

@@ -38,10 +38,9 @@ def _check_set(s: dict, prefix: str, table: pd.DataFrame) -> None:
     for who in ("lipm", "learned"):
         air = table[f"{who}_support_air_time"]
         assert (air >= 0).all() and (air < 5.0).all()  # s, at most a trial's length
-        lost = [s[f"{prefix}.sector.{name}.{who}.support_lost"] for name in SECTORS]
-        assert sum(lost) == int((air >= 0.03 - 1e-9).sum())
-        for name in SECTORS:
-            assert lost[SECTORS.index(name)] <= s[f"{prefix}.sector.{name}.{who}.n"]
+        lost = {name: s[f"{prefix}.sector.{name}.{who}.support_lost"] for name in SECTORS}
+        assert sum(lost.values()) == int((air >= 0.03 - 1e-9).sum())
+        assert all(k <= s[f"{prefix}.sector.{name}.{who}.n"] for name, k in lost.items())
     for name in SECTORS:
         k = f"{prefix}.sector.{name}.oracle."
         assert s[k + "stopped_actual"] <= s[k + "stopped"]

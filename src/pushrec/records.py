@@ -184,10 +184,11 @@ class TrialResult:
     final_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
     end_time: float = float("nan")
     steps: int = 0  # capture steps that touched down (at most trial.max_steps)
-    # s, the longest time the support foot was off the floor during a swing (0: never): a
-    # support foot that leaves the floor before the step lands (tipped over its edge, or lifted
-    # by the swing leg's reaction) leaves the robot with no support at all.
-    support_air_time: float = 0.0
+    # s, the longest time the support foot was off the floor during a swing (0: never; NaN: not
+    # measured, a trial that ended in error): a support foot that leaves the floor before the
+    # step lands (tipped over its edge, or lifted by the swing leg's reaction) leaves the robot
+    # with no support at all.
+    support_air_time: float = float("nan")
     timeseries: dict[str, np.ndarray] | None = None
 
     @property
@@ -226,5 +227,5 @@ class TrialResult:
             "final_com_velocity": vec(self.final_com_vel),
             "end_time": num(self.end_time),
             "steps": int(self.steps),
-            "support_air_time": float(self.support_air_time),
+            "support_air_time": num(self.support_air_time),
         }
