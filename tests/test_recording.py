@@ -60,3 +60,14 @@ def test_the_sector_report_counts_lost_supports_from_the_threshold() -> None:
     assert "t.sector.right.x.support_lost" not in report(
         "t", pushes, {"x": Outcomes.from_results(results)}, arcs, []
     )
+
+
+def test_the_outcome_line_says_when_the_support_foot_left_the_floor() -> None:
+    from pushrec.summary import outcome_line
+
+    base = dict(outcome="fell", stopping_error=0.5, steps=1)
+    assert outcome_line(TrialResult(**base, support_air_time=0.06)).endswith(
+        "support foot off the floor 0.06 s in a swing"
+    )
+    assert "support foot" not in outcome_line(TrialResult(**base, support_air_time=0.0))
+    assert "support foot" not in outcome_line(TrialResult(outcome="error"))  # not measured

@@ -65,10 +65,16 @@ def outcome_line(result: TrialResult) -> str:
     """``stopped, stopping error 0.0123 J/kg`` (the error as n/a when there is none).
 
     A trial of more than one capture step says so: ``stopped after 2 steps, stopping error of
-    the first stance …``.
+    the first stance …``; one whose support foot left the floor during a swing says for how
+    long (``…, support foot off the floor 0.06 s in a swing``).
     """
     err = result.stopping_error
     text = "n/a" if not np.isfinite(err) else f"{err:.4f} J/kg"
     if result.steps > 1:
-        return f"{result.outcome} after {result.steps} steps, first stance's stopping error {text}"
-    return f"{result.outcome}, stopping error {text}"
+        line = f"{result.outcome} after {result.steps} steps, first stance's stopping error {text}"
+    else:
+        line = f"{result.outcome}, stopping error {text}"
+    air = result.support_air_time
+    if np.isfinite(air) and air > 0.0:
+        line += f", support foot off the floor {air:.2f} s in a swing"
+    return line
