@@ -144,6 +144,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     proto = to_schema(cfg.push, OfflineProtocolConfig)
     sectors = sec.sectors_from_config(cfg.evaluate.sectors)  # checked before any trial
     bands = sec.force_bands_from_config(cfg.evaluate.force_bands)
+    lost_after = float(cfg.evaluate.support_lost_after)
     wide_sector = oracle_wide.check(cfg, sectors)
     store = open_store(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -188,7 +189,6 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
                             out_dir,
                         )
                     )
-            lost_after = float(cfg.evaluate.support_lost_after)
             summary.update(_sector_report(name, ts, sectors, bands, lost_after))
             summary.update(_steps_summary(name, ts, int(tcfg.trial.max_steps)))
             if margin is not None:
