@@ -162,10 +162,11 @@ def test_a_weak_push_toward_the_support_side_gets_a_late_crossing_step(
     edge, the later queries' beyond it. Without ``crossing_window`` (the default) the step
     stays on the left of the support foot (behind it) and the robot does not stop; with a
     window the swing is re-planned as a crossing step that lands beyond the support foot, and
-    it stops."""
+    it stops. (Both without the hop, which stops this push with the support foot.)"""
     spec = TrialSpec(push=PushSpec(150.0, 270.0, 0.05), offset=(0.0, 0.0))
-    late = Simulation(compose_cfg("controller.stepping.crossing_window=0.05"))
-    never = Simulation(compose_cfg())
+    no_hop = "controller.stepping.hop.enabled=false"
+    late = Simulation(compose_cfg("controller.stepping.crossing_window=0.05", no_hop))
+    never = Simulation(compose_cfg(no_hop))
     assert never.cfg.controller.stepping.crossing_window == 0
     support_y = float(late.initial_state().feet["right"].pos[1])
     r_late, r_never = late.run(spec), never.run(spec)

@@ -105,3 +105,26 @@ def test_bad_swing_times_name_the_key_and_what_is_expected(
     with pytest.raises(ConfigError, match=r"short_travel=0.6 >= long_travel=0.5: expected short"):
         validate(compose_cfg("controller.swing.short_travel=0.6"))
     validate(compose_cfg("controller.swing.short_duration=0.2"))  # a good value passes
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("controller.stepping.hop.push_time=0", r"hop.push_time=0.0: expected a finite number > 0"),
+        ("controller.stepping.hop.flight_time=-0.1", r"hop.flight_time=-0.1: expected a finite"),
+        ("controller.stepping.hop.clearance=-0.01", r"hop.clearance=-0.01: expected a finite"),
+        ("controller.stepping.hop.rise_fraction=1.5", r"hop.rise_fraction=1.5: expected a frac"),
+        (
+            "controller.stepping.hop.down_fraction=0.3",
+            r"down_fraction=0.3 < rise_fraction=0.4: expected the descent",
+        ),
+    ],
+)
+def test_bad_hop_values_name_the_key_and_what_is_expected(
+    compose_cfg: Callable[..., DictConfig], override: str, message: str
+) -> None:
+    from pushrec.config import ConfigError, validate
+
+    with pytest.raises(ConfigError, match=message):
+        validate(compose_cfg(override))
+    validate(compose_cfg("controller.stepping.hop.flight_time=0.14"))  # a good value passes

@@ -12,6 +12,7 @@ from omegaconf import DictConfig
 
 from pushrec.backends.base import N_BASE, RobotState
 from pushrec.controllers.balance import ground_wrench
+from pushrec.controllers.hop import flight_leg_qdd
 from pushrec.controllers.kinematics import (
     Kinematics,
     clamp_to_foot,
@@ -227,6 +228,21 @@ def test_flight_torques_give_the_joint_accelerations(sim: Simulation) -> None:
     tau = flight_torques(dyn, qdd)
     # With no contact: M v̇ + h = Sᵀτ.
     vdot = np.linalg.solve(dyn.mass_matrix, np.r_[np.zeros(N_BASE), tau] - dyn.bias)
+    np.testing.assert_allclose(vdot[N_BASE:], qdd, atol=1e-8)
+
+
+def test_a_hops_flight_gives_the_sole_the_acceleration_asked_for(sim: Simulation) -> None:
+    """In flight the sole's acceleration follows from the joints' through the ballistic base."""
+    sim.initial_state()
+    dyn = sim.backend.dynamics()
+    rng = np.random.default_rng(2)
+    asked, given = rng.normal(size=6), rng.normal(size=12)
+    qdd = flight_leg_qdd(dyn, "right", asked, given)
+    np.testing.assert_array_equal(qdd[:6], given[:6])  # the left leg's, as given
+    tau = flight_torques(dyn, qdd)
+    vdot = np.linalg.solve(dyn.mass_matrix, np.r_[np.zeros(N_BASE), tau] - dyn.bias)
+    sole = dyn.foot_jac["right"] @ vdot + dyn.foot_jacdot_v["right"]
+    np.testing.assert_allclose(sole, asked, atol=1e-8)
     np.testing.assert_allclose(vdot[N_BASE:], qdd, atol=1e-8)
 
 

@@ -154,10 +154,13 @@ def test_the_stance_after_a_follow_up_step_must_be_single_or_double(
         validate(OmegaConf.create(bad))
 
 
+NO_HOP = "controller.stepping.hop.enabled=false"
+
+
 @pytest.fixture(scope="module")
 def double_finish(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation]:
     sim = Simulation(
-        compose_cfg("trial.max_steps=3", "controller.stopping.next_step.stance=double")
+        compose_cfg("trial.max_steps=3", "controller.stopping.next_step.stance=double", NO_HOP)
     )
     yield sim
     sim.close()
@@ -167,10 +170,11 @@ def double_finish(compose_cfg: Callable[..., DictConfig]) -> Iterator[Simulation
 def test_a_push_the_single_stance_cannot_stop_ends_stopped_on_both_feet(
     compose_cfg: Callable[..., DictConfig], double_finish: Simulation
 ) -> None:
-    # 550 N toward the back (and a little to the right): with the trailing foot lifted after
-    # each step the robot falls after the third; kept down after the second step, it stops.
+    # 550 N toward the back (and a little to the right), first step without the hop (which
+    # stops this push in one): with the trailing foot lifted after each step the robot falls
+    # after the third; kept down after the second step, it stops.
     push = PushSpec(force=550.0, angle_deg=198.0, duration=0.05)
-    single = Simulation(compose_cfg("trial.max_steps=3"))
+    single = Simulation(compose_cfg("trial.max_steps=3", NO_HOP))
     try:
         assert single.run(TrialSpec(push=push)).outcome == "fell"
     finally:

@@ -155,16 +155,19 @@ def test_a_follow_up_step_from_the_left_foot_asks_the_learner_about_its_mirror_i
 def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next_steps(
     compose_cfg: Callable[..., DictConfig], three_steps: Simulation
 ) -> None:
-    # 250 N to the right (the support side): the first step crosses in front of the support
-    # foot and the robot does not stop in three steps; without crossing steps the left foot
-    # lands ahead of the support shin, and the next steps (the right foot's to the right
-    # first) stop the robot.
+    # 250 N to the right (the support side), without the hop (which stops this push in one):
+    # the first step crosses in front of the support foot and the robot does not stop in three
+    # steps; without crossing steps the left foot lands ahead of the support shin, and the
+    # next steps (the right foot's to the right first) stop the robot.
     push = PushSpec(force=250.0, angle_deg=288.0, duration=0.05)
-    crossing = three_steps.run(TrialSpec(push=push, offset=(0.0, 0.0)))
-    tandem_sim = Simulation(compose_cfg("trial.max_steps=3", "controller.stepping.crossing=false"))
+    no_hop = ("trial.max_steps=3", "controller.stepping.hop.enabled=false")
+    crossing_sim = Simulation(compose_cfg(*no_hop))
+    tandem_sim = Simulation(compose_cfg(*no_hop, "controller.stepping.crossing=false"))
     try:
+        crossing = crossing_sim.run(TrialSpec(push=push, offset=(0.0, 0.0)))
         tandem = tandem_sim.run(TrialSpec(push=push, offset=(0.0, 0.0)))
     finally:
+        crossing_sim.close()
         tandem_sim.close()
     assert crossing.outcome != "stopped"
     assert tandem.outcome == "stopped" and tandem.steps >= 2

@@ -53,17 +53,18 @@ def test_no_external_force_outside_the_push_and_torques_within_limits(
 
     sim = backend_sim
     t_push = sim.t0 + float(sim.cfg.trial.push_start)
-    audit = PhysicsAudit(sim, (t_push, t_push + 0.05))
-    try:
-        r = sim.run(TrialSpec(push=push(350.0, 0.0)))
-    finally:
-        audit.close()
-    assert r.outcome in ("stopped", "fell", "stepped")
-    assert audit.outside == 0
-    assert audit.inside == 50  # 0.05 s at 1 ms
-    assert audit.over == 0
-    assert audit.forbidden == []  # no state reset or torque poke reached PyBullet mid-trial
-    assert audit.motor_force == 0.0  # torques only: PyBullet's own motors stay off
+    for angle in (0.0, 270.0):  # a step, and a hop (its flight's torques too)
+        audit = PhysicsAudit(sim, (t_push, t_push + 0.05))
+        try:
+            r = sim.run(TrialSpec(push=push(350.0, angle)))
+        finally:
+            audit.close()
+        assert r.outcome in ("stopped", "fell", "stepped")
+        assert audit.outside == 0
+        assert audit.inside == 50  # 0.05 s at 1 ms
+        assert audit.over == 0
+        assert audit.forbidden == []  # no state reset or torque poke reached PyBullet mid-trial
+        assert audit.motor_force == 0.0  # torques only: PyBullet's own motors stay off
 
 
 def test_an_audited_trial_is_the_trial_itself(backend_sim: Simulation) -> None:
@@ -170,15 +171,46 @@ def test_15x15_grid_holds_a_capture_point_and_a_fall(
     assert first(sim, push(force, angle), grid[::-1], {"fell"}) is not None
 
 
-def test_a_push_toward_the_stance_side_is_caught_by_a_crossing_step(sim: Simulation) -> None:
+@pytest.fixture(scope="module")
+def crossing_sim(compose_cfg: Callable) -> Simulation:
+    """The default simulation without the hop: a push toward the stance side crosses."""
+    return Simulation(compose_cfg("controller.stepping.hop.enabled=false"))
+
+
+def test_a_push_toward_the_stance_side_is_caught_by_a_crossing_step(
+    crossing_sim: Simulation,
+) -> None:
     # 200 N to the right and forward: the left foot must cross in front of the right (support)
     # foot. (With the 0.25 s swing of earlier stops 150 N at 270° was caught too; with 0.23 s
     # its first query no longer calls for a crossing step.)
-    support = sim.initial_state().feet["right"].pos
-    r = sim.run(TrialSpec(push=push(200.0, 288.0)))
+    support = crossing_sim.initial_state().feet["right"].pos
+    r = crossing_sim.run(TrialSpec(push=push(200.0, 288.0)))
     assert r.outcome == "stopped", r.outcome
     assert r.actual_step[1] < support[1] - 0.13  # landed beyond the support foot's far side
     assert np.linalg.norm(r.actual_step - r.desired_step) < 0.03  # where it was asked to
+
+
+def test_a_push_toward_the_stance_side_is_caught_by_a_hop(
+    sim: Simulation, crossing_sim: Simulation
+) -> None:
+    # 350 N to the right: the right (support) foot pushes off, flies and lands 20 cm to its
+    # right, where the calculator asked; the left foot never touches the floor. The crossing
+    # step does not stop the same push.
+    support = sim.initial_state().feet["right"].pos
+    r = sim.run(TrialSpec(push=push(350.0, 270.0), record=True))
+    assert r.outcome == "stopped" and r.steps == 1, r.outcome
+    assert r.actual_step[1] < support[1] - 0.15, r.actual_step
+    assert np.linalg.norm(r.actual_step - r.desired_step) < 0.03
+    ts = r.timeseries
+    assert ts is not None
+    phase = np.asarray(ts["phase"])
+    hop = phase == "hop"
+    assert hop.any() and not (phase == "swing").all()
+    assert (np.asarray(ts["right_force"])[hop] == 0.0).sum() >= 3  # a flight: ticks in the air
+    assert max(ts["left_force"]) == 0.0  # the free foot stayed up
+    # The hop's flight is the step, not a lost support foot (that measure watches swings).
+    assert r.support_air_time == 0.0
+    assert crossing_sim.run(TrialSpec(push=push(350.0, 270.0))).outcome != "stopped"
 
 
 def test_550N_stepping_30cm_short_does_not_stop(sim: Simulation) -> None:
@@ -289,10 +321,13 @@ def _air_from_timeseries(r: TrialResult) -> float:
     return longest
 
 
-def test_support_air_time_sees_a_crossing_swing_lose_the_support_foot(sim: Simulation) -> None:
-    # 350 N backward-right: the left leg crosses, the right (support) sole rolls over its edge
-    # and leaves the floor before the step lands. 150 N to the left: it never leaves.
-    lost = sim.run(TrialSpec(push=push(350.0, 252.0), record=True))
+def test_support_air_time_sees_a_crossing_swing_lose_the_support_foot(
+    sim: Simulation, crossing_sim: Simulation
+) -> None:
+    # 350 N backward-right without the hop: the left leg crosses, the right (support) sole rolls
+    # over its edge and leaves the floor before the step lands. 150 N to the left: it never
+    # leaves.
+    lost = crossing_sim.run(TrialSpec(push=push(350.0, 252.0), record=True))
     kept = sim.run(TrialSpec(push=push(150.0, 90.0), record=True))
     assert lost.support_air_time >= 0.05, lost.support_air_time
     assert kept.support_air_time == 0.0 and kept.outcome == "stopped"
@@ -300,4 +335,5 @@ def test_support_air_time_sees_a_crossing_swing_lose_the_support_foot(sim: Simul
         assert r.support_air_time == pytest.approx(_air_from_timeseries(r), abs=1e-9)
         assert r.summary()["support_air_time"] == r.support_air_time
     # Recording the ticks changes nothing.
-    assert sim.run(TrialSpec(push=push(350.0, 252.0))).support_air_time == lost.support_air_time
+    again = crossing_sim.run(TrialSpec(push=push(350.0, 252.0)))
+    assert again.support_air_time == lost.support_air_time

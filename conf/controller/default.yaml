@@ -75,7 +75,8 @@ stepping:                # π_step: balance, then the capture step
                          # from 97 to 104 of the 180 test pushes but GP / kNN from 121 / 121 to
                          # 119 / 120 and on-line RBF post from 91.3 to 89.1 % (the scaled foot
                          # lags and lands short; README, "Torque limits in the swing")
-  crossing: true         # a push towards the support side gets a crossing step; false: the
+  crossing: true         # a push towards the support side gets a crossing step (on the first
+                         # step, hop.enabled below puts a hop in its place); false: the
                          # swing rule's nearest spot, a tandem step ahead of the support shin
                          # (with trial.max_steps > 1 the next step, with the other foot, then
                          # goes to that side: README, "Recovery in more than one step")
@@ -92,6 +93,23 @@ stepping:                # π_step: balance, then the capture step
     friction_radius: 0.09  # m
   crossing_turn: 30.0    # degrees: a crossing step turns the torso so that the swing hip
                          # leads and the thighs pass each other (hip yaw range ±40°)
+  hop:                   # a push towards the support side (the crossing rule's) gets a hop on
+    enabled: true        # the support foot instead (pushrec/controllers/hop.py; false: the
+                         # crossing or tandem step). First steps only. Pure LIPM, the 180 test
+                         # pushes: 97 -> 132 stopped, the right sector 2 -> 37 of 45 (README,
+                         # "A hop toward the stance side")
+    window: 0.05         # s after the decision event a later query may still start one
+    push_time: 0.06      # s of push-off
+    push_acc: 5.0        # m/s², upward CoM acceleration asked for in the push-off
+    flight_time: 0.12    # s, takeoff to the end of the landing path; the sole moves sideways
+                         # over all of it (over 0.7 of it: 24 of the 45, over 0.9: 33)
+    clearance: 0.03      # m the sole rises above the floor
+    rise_fraction: 0.4   # of flight_time: risen
+    down_fraction: 0.6   # of flight_time: the descent starts
+    depth: 0.02          # m below the floor at the end of the path
+    min_flight: 0.04     # s after takeoff before a sole contact counts as the landing
+    hold_kp: 400.0       # 1/s², the free leg's joint PD during the flight
+    hold_kd: 40.0        # 1/s
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
 stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted

@@ -158,6 +158,24 @@ class YawGainsConfig:
 
 
 @dataclass
+class HopConfig:
+    """A hop on the support foot for a push toward the support side (controllers/hop.py)."""
+
+    enabled: bool = MISSING  # such a push gets a hop instead of a crossing (or tandem) step
+    window: float = MISSING  # s after the decision event a later query may still start a hop
+    push_time: float = MISSING  # s of push-off
+    push_acc: float = MISSING  # m/s², upward CoM acceleration asked for in the push-off
+    flight_time: float = MISSING  # s, takeoff to the end of the landing path
+    clearance: float = MISSING  # m the sole rises above the floor
+    rise_fraction: float = MISSING  # of flight_time: risen
+    down_fraction: float = MISSING  # of flight_time: the descent starts
+    depth: float = MISSING  # m below the floor at the end of the path
+    min_flight: float = MISSING  # s after takeoff before a sole contact counts as the landing
+    hold_kp: float = MISSING  # 1/s², joint PD of the free leg during the flight
+    hold_kd: float = MISSING  # 1/s
+
+
+@dataclass
 class SteppingConfig:
     """Stepping Control System π_step."""
 
@@ -174,6 +192,7 @@ class SteppingConfig:
     swing_cop_gain_range: list[float] = MISSING  # [min, max] of β during the swing
     track_step: bool = MISSING  # during the swing the support CoP sends ξ onto the desired step
     task_scaling: bool = MISSING  # the swing foot's task yields where it would pass a torque limit
+    hop: HopConfig = field(default_factory=HopConfig)
     foot: FootTaskConfig = field(default_factory=FootTaskConfig)
 
 
@@ -648,6 +667,26 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         lambda x: _is_number(x) and x >= 0,
         "a finite number of seconds >= 0 (0: off)",
     ),
+    *(
+        (f"controller.stepping.hop.{key}", lambda x: _is_number(x) and x > 0, "a finite number > 0")
+        for key in ("push_time", "flight_time", "min_flight", "hold_kp", "hold_kd")
+    ),
+    *(
+        (
+            f"controller.stepping.hop.{key}",
+            lambda x: _is_number(x) and x >= 0,
+            "a finite number >= 0",
+        )
+        for key in ("window", "push_acc", "clearance", "depth")
+    ),
+    *(
+        (
+            f"controller.stepping.hop.{key}",
+            lambda x: _is_number(x) and 0 < x <= 1,
+            "a fraction of the flight time in (0, 1]",
+        )
+        for key in ("rise_fraction", "down_fraction")
+    ),
     (
         "controller.stopping.cmp.max_offset",
         lambda x: _is_number(x) and x >= 0,
@@ -731,6 +770,13 @@ def validate(cfg: Any) -> None:
         problems.append(
             f"controller.swing: short_travel={lo!r} >= long_travel={hi!r}: expected "
             "short_travel < long_travel"
+        )
+    rise = OmegaConf.select(cfg, "controller.stepping.hop.rise_fraction", default=None)
+    down = OmegaConf.select(cfg, "controller.stepping.hop.down_fraction", default=None)
+    if _is_number(rise) and _is_number(down) and down < rise:
+        problems.append(
+            f"controller.stepping.hop: down_fraction={down!r} < rise_fraction={rise!r}: expected "
+            "the descent to start after the rise (down_fraction >= rise_fraction)"
         )
     if problems:
         raise ConfigError("bad config value(s):\n  " + "\n  ".join(problems))

@@ -25,6 +25,7 @@ class Phase(enum.StrEnum):
 
     BALANCE = "balance"  # on the support foot, before the decision event
     SWING = "swing"  # the capture step: decision event to touchdown
+    HOP = "hop"  # a capture step that is a hop on the support foot: push-off and flight
     STANCE = "stance"  # the stopping stance on the new support foot
     DOUBLE = "double"  # a stopping stance on both feet (after a follow-up step)
     BRACE = "brace"  # the stance was lost (the new support foot left the floor)

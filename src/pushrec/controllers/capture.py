@@ -1,5 +1,8 @@
 """The control systems of one trial, in sequence: π_step until touchdown, then π_stop.
 
+π_stop stands on the foot the step landed on (``lands_on``): the free foot, or after a hop
+(:mod:`~pushrec.controllers.hop`) the support foot itself, the free foot still raised.
+
 With ``max_steps`` > 1 the sequence may go on: when the stopping stance reports that it cannot
 stop the robot (:meth:`~pushrec.controllers.stopping.StoppingControlSystem.needs_step`), a new
 π_step swings the trailing foot from where it is (its decision event at once, the calculator
@@ -132,7 +135,7 @@ class CaptureStep:
             )(
                 self.cfg,
                 self.kin,
-                support=self.stepping.free,
+                support=self.stepping.lands_on,
                 state=state,
                 yaw=self.stepping.heading,
             )

@@ -9,7 +9,10 @@ touchdown once the swing sole carries ``touchdown_force``. A push toward the sup
 LIPM point beyond the support foot at the decision event) gets a crossing step: the swing
 passes in front of the support foot (:class:`~pushrec.controllers.swing.SwingTrajectory`), the
 support CoP steers the capture point to ``crossing_landing`` and the torso turns by
-``crossing_turn`` so that the swing hip leads.
+``crossing_turn`` so that the swing hip leads. With ``hop.enabled`` such a push gets a hop on
+the support foot instead (:mod:`~pushrec.controllers.hop`), when the calculator's LIPM point is
+beyond the support sole at the decision event or within ``hop.window`` after it: the support
+foot lands on the step and the free foot stays raised.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from pushrec import lipm
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import BalanceConfig, ControllerConfig
 from pushrec.controllers.balance import dcm_cop
+from pushrec.controllers.hop import Hop
 from pushrec.controllers.kinematics import Kinematics, clamp_to_foot, rot_z
 from pushrec.controllers.swing import Quintic, SwingTrajectory, foot_task_acc, swing_duration
 from pushrec.controllers.wholebody import reachable_com_height, single_support
@@ -77,6 +81,12 @@ class SteppingControlSystem:
         self._at_once = decide_at_once
         self.step_index = step_index
         self._airborne = False  # the swing foot has been off the floor since the decision
+        self.hop: Hop | None = None  # the hop under way, if the step is one
+
+    @property
+    def lands_on(self) -> str:
+        """The side of the foot that carries the robot after touchdown (a hop: the support)."""
+        return self.support if self.hop is not None else self.free
 
     @property
     def heading(self) -> float:
@@ -276,8 +286,54 @@ class SteppingControlSystem:
             duration=duration,
         )
 
+    def _hops_now(self, state: RobotState) -> bool:
+        """Whether the step becomes a hop at this tick (module docstring)."""
+        hop = self.cfg.stepping.hop
+        return (
+            hop.enabled
+            and self.step_index == 1
+            and self.phase is Phase.SWING
+            and self.swing is not None
+            and self.query is not None
+            and self.decision_time is not None
+            and state.time - self.decision_time <= hop.window + 1e-9
+            and self.swing.beyond(self.query.decision.lipm_point)
+            and state.feet[self.support].in_contact
+        )
+
+    def _hop_tick(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
+        """A tick of the hop under way; its answers and touchdown are this controller's."""
+        assert self.hop is not None
+        tau = self.hop(state, dyn)
+        self.cop, self.query = self.hop.cop, self.hop.query
+        self.touchdown_time = self.hop.touchdown_time
+        return tau
+
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""
+        if self.hop is not None:
+            return self._hop_tick(state, dyn)
+        tau = self._step(state, dyn)
+        if self.touchdown_time is None and self._hops_now(state):
+            assert self.query is not None
+            self.phase = Phase.HOP
+            self._turn, self._heading = None, self.yaw
+            self.hop = Hop(
+                self.cfg,
+                self.kin,
+                self.calculator,
+                state=state,
+                support=self.support,
+                hold=self.hold,
+                yaw=self.yaw,
+                query=self.query,
+                step_index=self.step_index,
+            )
+            return self._hop_tick(state, dyn)
+        return tau
+
+    def _step(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
+        """A tick of the balance phase or the swing (a hop aside)."""
         cfg, st = self.cfg, self.cfg.stepping
         free = state.feet[self.free]
         t = state.time
