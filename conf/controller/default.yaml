@@ -105,9 +105,10 @@ stepping:                # π_step: balance, then the capture step
                          # over all of it (over 0.7 of it: 24 of the 45, over 0.9: 33)
     clearance: 0.03      # m the sole rises above the floor
     rise_fraction: 0.4   # of flight_time: risen
-    down_fraction: 0.6   # of flight_time: the descent starts
+    down_fraction: 0.6   # of flight_time: the descent starts; a sole contact from then on is
+                         # the landing (one before it a scuff: 0.04 s after takeoff instead,
+                         # PyBullet's right sector 29 -> 15 of 45, MuJoCo's the same 37)
     depth: 0.02          # m below the floor at the end of the path
-    min_flight: 0.04     # s after takeoff before a sole contact counts as the landing
     hold_kp: 400.0       # 1/s², the free leg's joint PD during the flight
     hold_kd: 40.0        # 1/s
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}

@@ -170,7 +170,6 @@ class HopConfig:
     rise_fraction: float = MISSING  # of flight_time: risen
     down_fraction: float = MISSING  # of flight_time: the descent starts
     depth: float = MISSING  # m below the floor at the end of the path
-    min_flight: float = MISSING  # s after takeoff before a sole contact counts as the landing
     hold_kp: float = MISSING  # 1/s², joint PD of the free leg during the flight
     hold_kd: float = MISSING  # 1/s
 
@@ -669,7 +668,7 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ),
     *(
         (f"controller.stepping.hop.{key}", lambda x: _is_number(x) and x > 0, "a finite number > 0")
-        for key in ("push_time", "flight_time", "min_flight", "hold_kp", "hold_kd")
+        for key in ("push_time", "flight_time", "hold_kp", "hold_kd")
     ),
     *(
         (

@@ -17,9 +17,10 @@ A hop lands the *support* foot there instead, the free foot staying raised:
    give the sole's acceleration follow from the floating-base equations of motion (the base is
    ballistic), and :func:`~pushrec.controllers.wholebody.flight_torques` turns them into
    torques, which the actuators clip to their limits as always;
-3. landing: once the sole carries ``swing.touchdown_force``, at least ``min_flight`` s after
-   takeoff, the hop has touched down and the stopping stance takes over on the same foot (the
-   raised free foot is its trailing foot).
+3. landing: once the sole carries ``swing.touchdown_force`` while its path descends (from
+   ``down_fraction`` of the flight on: a sole that scuffs the floor on the way up, as on
+   PyBullet's contact model, has not landed), the hop has touched down and the stopping stance
+   takes over on the same foot (the raised free foot is its trailing foot).
 
 Only joint torques and the floor's contact move the robot: the flight is a real flight.
 """
@@ -126,7 +127,7 @@ class Hop:
         sole = state.feet[self.support]
         if (
             self.touchdown_time is None
-            and state.time - self.takeoff >= self.hop.min_flight - 1e-9
+            and state.time - self.takeoff >= self.hop.down_fraction * self.hop.flight_time - 1e-9
             and sole.normal_force > self.cfg.swing.touchdown_force
         ):
             self.touchdown_time = state.time
