@@ -114,6 +114,7 @@ def test_bad_swing_times_name_the_key_and_what_is_expected(
         ("controller.stepping.hop.flight_time=-0.1", r"hop.flight_time=-0.1: expected a finite"),
         ("controller.stepping.hop.clearance=-0.01", r"hop.clearance=-0.01: expected a finite"),
         ("controller.stepping.hop.rise_fraction=1.5", r"hop.rise_fraction=1.5: expected a frac"),
+        ("controller.stepping.hop.max_ahead=-0.1", r"hop.max_ahead=-0.1: expected null \(no"),
         (
             "controller.stepping.hop.down_fraction=0.3",
             r"down_fraction=0.3 < rise_fraction=0.4: expected the descent",

@@ -178,3 +178,29 @@ def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next
     assert ahead >= float(three_steps.cfg.controller.swing.crossing_distance) - 0.02
     # ... and less far across than the crossing step (about 0.1 against 0.3 m here).
     assert right[1] - tandem.actual_step[1] < right[1] - crossing.actual_step[1] - 0.1
+
+
+@pytest.mark.slow
+def test_a_follow_up_step_may_be_a_hop(
+    compose_cfg: Callable[..., DictConfig], three_steps: Simulation
+) -> None:
+    # 550 N to the left: the left foot steps out to the left, the stance on it cannot stop the
+    # robot, and the next step's capture point lies beyond the left sole's far (left) side:
+    # the left foot hops there and the robot stops on it, 2 steps. With first-step hops only,
+    # the right foot must cross in front of the left one, and the robot does not stop.
+    push = PushSpec(force=550.0, angle_deg=90.0, duration=0.05)
+    assert three_steps.cfg.controller.stepping.hop.follow_up
+    r = three_steps.run(TrialSpec(push=push, offset=(0.0, 0.0), record=True))
+    assert (r.outcome, r.steps) == ("stopped", 2)
+    ts = r.timeseries
+    assert ts is not None
+    phases = [p for i, p in enumerate(ts["phase"]) if i == 0 or p != ts["phase"][i - 1]]
+    assert phases[:4] == ["balance", "swing", "stance", "hop"], phases
+    assert ts["support"][-1] == "left" and max(ts["right_force"][-20:]) == 0.0
+    first_only = Simulation(
+        compose_cfg("trial.max_steps=3", "controller.stepping.hop.follow_up=false")
+    )
+    try:
+        assert first_only.run(TrialSpec(push=push, offset=(0.0, 0.0))).outcome != "stopped"
+    finally:
+        first_only.close()

@@ -124,3 +124,27 @@ def test_online_learning_helps_on_five_smoke_streams(tmp_path) -> None:
         rates.append((s["pre.success_rate"], s["post.success_rate"]))
     assert sum(post > pre for pre, post in rates) >= 3, rates
     assert sum(post for _, post in rates) > sum(pre for pre, _ in rates), rates
+
+
+@pytest.mark.parametrize("post", [0, 10])
+def test_a_post_phase_shorter_than_the_pre_phase_is_reported_over_its_own_pushes(
+    tmp_path, post: int
+) -> None:
+    """``post`` repeats the first ``online.phases.post`` pushes of ``pre``: any length, even 0."""
+    out = run_dir(
+        pushrec(
+            "experiment=online_smoke",
+            f"online.phases.post={post}",
+            "online.phases.learn=10",
+            "cache.enabled=false",
+            "tracking=none",
+            f"hydra.run.dir={tmp_path}",
+        )
+    )
+    s = json.loads((out / "summary.json").read_text())
+    assert s["pre.trials"] == 20 and s["post.trials"] == post
+    names = ("forward", "left", "backward", "right")
+    assert sum(s[f"online.sector.{n}.pre.n"] for n in names) == 20
+    assert sum(s[f"online.sector.{n}.post.n"] for n in names) == post
+    changed = sum(s[f"online.sector.{n}.post.{k}"] for n in names for k in ("gained", "lost"))
+    assert 0 <= changed <= post

@@ -213,6 +213,25 @@ def test_a_push_toward_the_stance_side_is_caught_by_a_hop(
     assert crossing_sim.run(TrialSpec(push=push(350.0, 270.0))).outcome != "stopped"
 
 
+def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
+    sim: Simulation, compose_cfg: Callable
+) -> None:
+    # 350 N at 324° (forward, a little to the right): the LIPM point lies beyond the support
+    # sole but more than hop.max_ahead ahead of it, so the left foot crosses, ahead of the
+    # support shin, and the robot stops; hopping there (no limit) it falls.
+    assert sim.cfg.controller.stepping.hop.max_ahead == pytest.approx(0.2)
+    r = sim.run(TrialSpec(push=push(350.0, 324.0), record=True))
+    assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
+    assert r.outcome == "stopped"
+    anywhere = Simulation(compose_cfg("controller.stepping.hop.max_ahead=null"))
+    try:
+        hopped = anywhere.run(TrialSpec(push=push(350.0, 324.0), record=True))
+    finally:
+        anywhere.close()
+    assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])
+    assert hopped.outcome != "stopped"
+
+
 def test_550N_stepping_30cm_short_does_not_stop(sim: Simulation) -> None:
     # The stance cannot stop the robot: it falls, or the trailing foot comes down (a second
     # step, which the one-step trial counts as a failure).

@@ -162,6 +162,9 @@ class HopConfig:
     """A hop on the support foot for a push toward the support side (controllers/hop.py)."""
 
     enabled: bool = MISSING  # such a push gets a hop instead of a crossing (or tandem) step
+    follow_up: bool = MISSING  # a follow-up step (trial.max_steps > 1) may be a hop too
+    max_ahead: float | None = MISSING  # m: no hop where the LIPM point is farther ahead (None: any)
+    max_behind: float | None = MISSING  # m: no hop where it is farther behind (None: any)
     window: float = MISSING  # s after the decision event a later query may still start a hop
     push_time: float = MISSING  # s of push-off
     push_acc: float = MISSING  # m/s², upward CoM acceleration asked for in the push-off
@@ -677,6 +680,14 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             "a finite number >= 0",
         )
         for key in ("window", "push_acc", "clearance", "depth")
+    ),
+    *(
+        (
+            f"controller.stepping.hop.{key}",
+            lambda x: x is None or (_is_number(x) and x >= 0),
+            "null (no limit) or a finite number of metres >= 0",
+        )
+        for key in ("max_ahead", "max_behind")
     ),
     *(
         (

@@ -11,8 +11,10 @@ passes in front of the support foot (:class:`~pushrec.controllers.swing.SwingTra
 support CoP steers the capture point to ``crossing_landing`` and the torso turns by
 ``crossing_turn`` so that the swing hip leads. With ``hop.enabled`` such a push gets a hop on
 the support foot instead (:mod:`~pushrec.controllers.hop`), when the calculator's LIPM point is
-beyond the support sole at the decision event or within ``hop.window`` after it: the support
-foot lands on the step and the free foot stays raised.
+beyond the support sole at the decision event or within ``hop.window`` after it, and not
+farther than ``hop.max_ahead`` ahead of it (or ``hop.max_behind`` behind): the support foot
+lands on the step and the free foot stays raised. A follow-up step (``trial.max_steps`` >
+1) may be a hop too (``hop.follow_up``).
 """
 
 from __future__ import annotations
@@ -291,15 +293,28 @@ class SteppingControlSystem:
         hop = self.cfg.stepping.hop
         return (
             hop.enabled
-            and self.step_index == 1
+            and (self.step_index == 1 or hop.follow_up)
             and self.phase is Phase.SWING
             and self.swing is not None
             and self.query is not None
             and self.decision_time is not None
             and state.time - self.decision_time <= hop.window + 1e-9
             and self.swing.beyond(self.query.decision.lipm_point)
+            and self._within_hop_reach(state)
             and state.feet[self.support].in_contact
         )
+
+    def _within_hop_reach(self, state: RobotState) -> bool:
+        """Whether the LIPM point is within ``hop.max_ahead`` / ``hop.max_behind`` (None: any).
+
+        Measured along the heading from the support sole's centre.
+        """
+        hop = self.cfg.stepping.hop
+        assert self.query is not None
+        rel = self.query.decision.lipm_point - state.feet[self.support].pos[:2]
+        along = float(rot_z(self.yaw)[:2, 0] @ rel)
+        ahead_ok = hop.max_ahead is None or along <= hop.max_ahead
+        return ahead_ok and (hop.max_behind is None or -along <= hop.max_behind)
 
     def _hop_tick(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """A tick of the hop under way; its answers and touchdown are this controller's."""

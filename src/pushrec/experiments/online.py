@@ -99,7 +99,7 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
             store.close()
     save_learner(learner, out_dir)
     summary = _summary(
-        cfg, pushes["pre"], pre, learn_results, learning, post, learner, time.time() - t_start
+        cfg, pushes, pre, learn_results, learning, post, learner, time.time() - t_start
     )
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
     every = pre.results + learn_results + post.results
@@ -138,7 +138,7 @@ def _rate(results: list[TrialResult]) -> float:
 
 def _sector_report(
     cfg: DictConfig,
-    pushes: list[PushSpec],
+    pushes: dict[str, list[PushSpec]],
     pre: list[TrialResult],
     post: list[TrialResult],
 ) -> dict[str, Any]:
@@ -147,22 +147,26 @@ def _sector_report(
     Per sector: the pushes ``n``, how many ``stopped`` before and after learning, E² (mean and
     median), ``support_lost`` (the support foot off the floor in a swing for
     ``evaluate.support_lost_after`` or longer), and for ``post`` how many it ``gained`` (stopped
-    only after) and ``lost``.
+    only after) and ``lost``, over the pushes both phases have (``post`` repeats the first
+    ``online.phases.post`` of ``pre``'s pushes; the phases may differ in length, or be empty).
     """
     lost_after = float(cfg.evaluate.support_lost_after)
     before = sectors.Outcomes.from_results(pre, support_lost_after=lost_after)
     after = sectors.Outcomes.from_results(post, support_lost_after=lost_after)
-    after.flags.update(
-        gained=after.stopped & ~before.stopped,
-        lost=before.stopped & ~after.stopped,
-    )
+    both = min(len(pre), len(post))
+    gained, lost = np.zeros(len(post), dtype=bool), np.zeros(len(post), dtype=bool)
+    gained[:both] = after.stopped[:both] & ~before.stopped[:both]
+    lost[:both] = before.stopped[:both] & ~after.stopped[:both]
+    after.flags.update(gained=gained, lost=lost)
     arcs = sectors.sectors_from_config(cfg.evaluate.sectors)
-    return sectors.report("online", pushes, {"pre": before, "post": after}, arcs, [])
+    out = sectors.report("online", pushes["pre"], {"pre": before}, arcs, [])
+    out.update(sectors.report("online", pushes["post"], {"post": after}, arcs, []))
+    return out
 
 
 def _summary(
     cfg: DictConfig,
-    pushes: list[PushSpec],
+    pushes: dict[str, list[PushSpec]],
     pre: Sweep,
     learn: list[TrialResult],
     learning: LearningSweep,
@@ -237,10 +241,11 @@ def _outputs(
                 }
             )
     pd.DataFrame(rows).to_csv(out_dir / "trials.csv", index=False)
+    both = min(len(pre), len(post))  # post repeats pre's first pushes
     plots.online_outcomes_figure(
-        pushes["pre"],
-        pre,
-        post,
+        pushes["pre"][:both],
+        pre[:both],
+        post[:both],
         title=f"on-line learning, {cfg.learner.name}: the frozen phases' pushes",
         path=out_dir / "fig_online_outcomes.png",
     )
