@@ -95,11 +95,11 @@ stepping:                # π_step: balance, then the capture step
                          # leads and the thighs pass each other (hip yaw range ±40°)
   hop:                   # a push towards the support side (the crossing rule's) gets a hop on
     enabled: true        # the support foot instead (pushrec/controllers/hop.py; false: the
-                         # crossing or tandem step). Pure LIPM, the 180 test pushes: 97 -> 132
+                         # crossing or tandem step). Pure LIPM, the 180 test pushes: 97 -> 133
                          # stopped, the right sector 2 -> 37 of 45 (README, "A hop toward the
                          # stance side")
     follow_up: true      # a follow-up step (trial.max_steps > 1) may be a hop too (false: first
-                         # steps only; pure LIPM with 3 steps 153 | 149 of the 180 test pushes)
+                         # steps only; pure LIPM with 3 steps 154 | 150 of the 180 test pushes)
     max_ahead: 0.2       # m: no hop where the LIPM point lies farther ahead of the support
     max_behind: 0.2      # sole's centre, or behind it (null: no limit); the crossing step,
                          # which lands ahead, does better there. Pure LIPM: 133 of the 180 test
