@@ -205,7 +205,6 @@ class Hop:
         """The sole's planned position, velocity and acceleration at ``t`` (world)."""
         assert self._xy is not None and self._rise is not None and self._down is not None
         x, v, a = _values(self._xy, t)
-        assert self._down is not None
         z, vz, az = _values(self._rise if t < self._down.t0 else self._down, t)
         return np.array(x + z), np.array(v + vz), np.array(a + az)
 
