@@ -115,6 +115,8 @@ def test_bad_swing_times_name_the_key_and_what_is_expected(
         ("controller.stepping.hop.clearance=-0.01", r"hop.clearance=-0.01: expected a finite"),
         ("controller.stepping.hop.rise_fraction=1.5", r"hop.rise_fraction=1.5: expected a frac"),
         ("controller.stepping.hop.max_ahead=-0.1", r"hop.max_ahead=-0.1: expected null \(no"),
+        ("controller.stepping.hop.directions=[120,60]", r"hop.directions=\[120.0, 60.0\]: exp"),
+        ("controller.stepping.hop.directions=[50]", r"hop.directions=\[50.0\]: expected null"),
         (
             "controller.stepping.hop.down_fraction=0.3",
             r"down_fraction=0.3 < rise_fraction=0.4: expected the descent",

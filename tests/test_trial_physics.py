@@ -217,15 +217,40 @@ def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     sim: Simulation, compose_cfg: Callable
 ) -> None:
     # 350 N at 324° (forward, a little to the right): the LIPM point lies beyond the support
-    # sole but more than hop.max_ahead ahead of it, so the left foot crosses, ahead of the
-    # support shin, and the robot stops; hopping there (no limit) it falls.
+    # sole but more than hop.max_ahead ahead of it (and the CoM velocity outside
+    # hop.directions), so the left foot crosses, ahead of the support shin, and the robot
+    # stops; hopping there (no limits) it falls.
     assert sim.cfg.controller.stepping.hop.max_ahead == pytest.approx(0.2)
     r = sim.run(TrialSpec(push=push(350.0, 324.0), record=True))
     assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
     assert r.outcome == "stopped"
-    anywhere = Simulation(compose_cfg("controller.stepping.hop.max_ahead=null"))
+    anywhere = Simulation(
+        compose_cfg(
+            "controller.stepping.hop.max_ahead=null", "controller.stepping.hop.directions=null"
+        )
+    )
     try:
         hopped = anywhere.run(TrialSpec(push=push(350.0, 324.0), record=True))
+    finally:
+        anywhere.close()
+    assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])
+    assert hopped.outcome != "stopped"
+
+
+def test_a_push_a_little_forward_of_sideways_crosses_within_max_ahead(
+    sim: Simulation, compose_cfg: Callable
+) -> None:
+    # 350 N at 315°: the LIPM point lies beyond the support sole and within hop.max_ahead, but
+    # the CoM velocity points 45° from forward toward the support side, outside
+    # hop.directions (50° on): the left foot crosses and the robot stops; with no direction
+    # limit it hops and falls.
+    assert sim.cfg.controller.stepping.hop.directions[0] == pytest.approx(50.0)
+    r = sim.run(TrialSpec(push=push(350.0, 315.0), record=True))
+    assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
+    assert r.outcome == "stopped"
+    anywhere = Simulation(compose_cfg("controller.stepping.hop.directions=null"))
+    try:
+        hopped = anywhere.run(TrialSpec(push=push(350.0, 315.0), record=True))
     finally:
         anywhere.close()
     assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])

@@ -105,6 +105,11 @@ stepping:                # π_step: balance, then the capture step
                          # which lands ahead, does better there. Pure LIPM: 133 of the 180 test
                          # pushes (no limit: 132); on-line RBF 79.9 -> 91.4 % (no limit: 77.4
                          # -> 88.2 %)
+    directions: [50.0, 180.0]  # degrees: the CoM velocity's direction, from the heading
+                         # toward the support side (90: straight at it), within which a push
+                         # may get a hop (null: any); forward of 50 the crossing step does
+                         # better: 350 N at 315 deg, 7 -> 48 capture points of 225; on-line RBF
+                         # (paper's stream, seeds 0/1/2) 91.4/90.8/92.6 -> 91.7/92.9/93.5 %
     window: 0.05         # s after the decision event a later query may still start one
     push_time: 0.06      # s of push-off
     push_acc: 5.0        # m/s², upward CoM acceleration asked for in the push-off

@@ -165,6 +165,9 @@ class HopConfig:
     follow_up: bool = MISSING  # a follow-up step (trial.max_steps > 1) may be a hop too
     max_ahead: float | None = MISSING  # m: no hop where the LIPM point is farther ahead (None: any)
     max_behind: float | None = MISSING  # m: no hop where it is farther behind (None: any)
+    # [min, max] degrees: the CoM velocity's direction, from the heading toward the support
+    # side, within which a push may get a hop (None: any)
+    directions: list[float] | None = MISSING
     window: float = MISSING  # s after the decision event a later query may still start a hop
     push_time: float = MISSING  # s of push-off
     push_acc: float = MISSING  # m/s², upward CoM acceleration asked for in the push-off
@@ -688,6 +691,13 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             "null (no limit) or a finite number of metres >= 0",
         )
         for key in ("max_ahead", "max_behind")
+    ),
+    (
+        "controller.stepping.hop.directions",
+        lambda x: (
+            x is None or (len(x) == 2 and all(map(_is_number, x)) and -180 <= x[0] <= x[1] <= 180)
+        ),
+        "null (any direction) or [min, max] degrees with -180 <= min <= max <= 180",
     ),
     *(
         (

@@ -12,9 +12,10 @@ support CoP steers the capture point to ``crossing_landing`` and the torso turns
 ``crossing_turn`` so that the swing hip leads. With ``hop.enabled`` such a push gets a hop on
 the support foot instead (:mod:`~pushrec.controllers.hop`), when the calculator's LIPM point is
 beyond the support sole at the decision event or within ``hop.window`` after it, and not
-farther than ``hop.max_ahead`` ahead of it (or ``hop.max_behind`` behind): the support foot
-lands on the step and the free foot stays raised. A follow-up step (``trial.max_steps`` >
-1) may be a hop too (``hop.follow_up``).
+farther than ``hop.max_ahead`` ahead of it (or ``hop.max_behind`` behind), with the CoM
+velocity's direction within ``hop.directions`` (forward of them the crossing step does
+better): the support foot lands on the step and the free foot stays raised. A follow-up step
+(``trial.max_steps`` > 1) may be a hop too (``hop.follow_up``).
 """
 
 from __future__ import annotations
@@ -305,16 +306,26 @@ class SteppingControlSystem:
         )
 
     def _within_hop_reach(self, state: RobotState) -> bool:
-        """Whether the LIPM point is within ``hop.max_ahead`` / ``hop.max_behind`` (None: any).
+        """Whether the push is one for a hop rather than a crossing step.
 
-        Measured along the heading from the support sole's centre.
+        The LIPM point at most ``hop.max_ahead`` ahead of the support sole's centre and
+        ``hop.max_behind`` behind it along the heading, and the CoM velocity's direction (from
+        the heading toward the support side) within ``hop.directions`` (each None: any).
         """
         hop = self.cfg.stepping.hop
         assert self.query is not None
-        rel = self.query.decision.lipm_point - state.feet[self.support].pos[:2]
-        along = float(rot_z(self.yaw)[:2, 0] @ rel)
+        decision = self.query.decision
+        frame = rot_z(self.yaw)[:2, :2]
+        along = float(frame[:, 0] @ (decision.lipm_point - state.feet[self.support].pos[:2]))
         ahead_ok = hop.max_ahead is None or along <= hop.max_ahead
-        return ahead_ok and (hop.max_behind is None or -along <= hop.max_behind)
+        behind_ok = hop.max_behind is None or -along <= hop.max_behind
+        if hop.directions is None:
+            return ahead_ok and behind_ok
+        vx, vy = (frame.T @ decision.com_vel[:2]).tolist()
+        toward = -vy if self.support == "right" else vy  # toward the support side
+        angle = math.degrees(math.atan2(toward, vx))
+        lo, hi = hop.directions
+        return ahead_ok and behind_ok and lo <= angle <= hi
 
     def _hop_tick(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """A tick of the hop under way; its answers and touchdown are this controller's."""
