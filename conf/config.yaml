@@ -7,7 +7,7 @@ defaults:
   - robot: table1
   - controller: default
   - learner: none
-  - margin: none         # capturability margin of the off-line test: none | gp
+  - margin: none         # capturability margin of the off-line test: none | gp | logistic
   - push: single
   - parallel: local      # local (joblib processes) | dask (a dask.distributed cluster)
   - tracking: mlflow

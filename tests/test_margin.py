@@ -39,11 +39,12 @@ def _pushes(rng: np.random.Generator, n: int) -> tuple[list[DecisionState], np.n
     return [_decision(s, a) for s, a in zip(speed, angle, strict=True)], speed < 0.5
 
 
-def test_the_gp_margin_ranks_held_out_pushes_by_whether_one_step_stops_them(
-    compose_cfg: Callable[..., DictConfig],
+@pytest.mark.parametrize("name", ["gp", "logistic"])
+def test_the_margin_ranks_held_out_pushes_by_whether_one_step_stops_them(
+    compose_cfg: Callable[..., DictConfig], name: str
 ) -> None:
-    margin = mg.build(compose_cfg("margin=gp").margin)
-    assert isinstance(margin, mg.CapturabilityMargin)
+    margin = mg.build(compose_cfg(f"margin={name}").margin)
+    assert isinstance(margin, mg.CapturabilityMargin) and margin.name == name
     rng = np.random.default_rng(3)
     train, y_train = _pushes(rng, 120)
     margin.fit(train, y_train)
