@@ -11,6 +11,12 @@ converted to the URDF frames, the conventions of :mod:`pushrec.backends.base`. T
 motion the controllers need (mass matrix, bias forces, Jacobians) come from the same robot
 description compiled by MuJoCo, used here only as a rigid-body dynamics library (no floor, no
 contacts, never stepped), evaluated at PyBullet's state.
+
+PyBullet clamps every joint's speed at 100 rad/s by default, a clamp that does not conserve
+momentum: a falling robot's light feet and shins reach it, and the CoM's velocity then jumped by
+3 m/s in 0.03 s with nothing touching the floor. The clamp is moved out of reach
+(:data:`NO_JOINT_SPEED_CLAMP`): MuJoCo has none, and the URDF's velocity limit is not enforced by
+either simulator.
 """
 
 from __future__ import annotations
@@ -34,6 +40,9 @@ from pushrec.backends.mjmodel import ModelView
 from pushrec.mjcf import compile_model
 
 RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
+# rad/s: PyBullet's joint-speed clamp (its maxJointVelocity, 100 by default) set far above any
+# speed a joint reaches, so that no clamp breaks the conservation of momentum (module docstring)
+NO_JOINT_SPEED_CLAMP = 1.0e4
 
 
 def _rot(xyzw: Any) -> np.ndarray:
@@ -138,6 +147,8 @@ class PybulletBackend(SimulatorClock):
                 angularDamping=0.0,
                 jointDamping=lk.damping if lk.joint else 0.0,
             )
+            if lk.joint:
+                c.changeDynamics(self.body, idx, maxJointVelocity=NO_JOINT_SPEED_CLAMP)
         c.setJointMotorControlArray(
             self.body, self.joints, pybullet.VELOCITY_CONTROL, forces=[0.0] * len(self.joints)
         )
