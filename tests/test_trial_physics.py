@@ -213,44 +213,33 @@ def test_a_push_toward_the_stance_side_is_caught_by_a_hop(
     assert crossing_sim.run(TrialSpec(push=push(350.0, 270.0))).outcome != "stopped"
 
 
+@pytest.mark.parametrize(
+    ("angle", "limits"),
+    [
+        # 324° (forward, a little to the right): the LIPM point lies beyond the support sole but
+        # more than hop.max_ahead ahead of it (and the CoM velocity outside hop.directions).
+        (
+            324.0,
+            ("controller.stepping.hop.max_ahead=null", "controller.stepping.hop.directions=null"),
+        ),
+        # 315°: the LIPM point lies within hop.max_ahead, but the CoM velocity points 45° from
+        # forward toward the support side, outside hop.directions (50° on).
+        (315.0, ("controller.stepping.hop.directions=null",)),
+    ],
+)
 def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
-    sim: Simulation, compose_cfg: Callable
+    sim: Simulation, compose_cfg: Callable, angle: float, limits: tuple[str, ...]
 ) -> None:
-    # 350 N at 324° (forward, a little to the right): the LIPM point lies beyond the support
-    # sole but more than hop.max_ahead ahead of it (and the CoM velocity outside
-    # hop.directions), so the left foot crosses, ahead of the support shin, and the robot
-    # stops; hopping there (no limits) it falls.
-    assert sim.cfg.controller.stepping.hop.max_ahead == pytest.approx(0.2)
-    r = sim.run(TrialSpec(push=push(350.0, 324.0), record=True))
+    # 350 N: the left foot crosses, ahead of the support shin, and the robot stops; without the
+    # limits that rule the hop out there (``limits`` lifts them) it hops and falls.
+    hop = sim.cfg.controller.stepping.hop
+    assert hop.max_ahead == pytest.approx(0.2) and hop.directions[0] == pytest.approx(50.0)
+    r = sim.run(TrialSpec(push=push(350.0, angle), record=True))
     assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
     assert r.outcome == "stopped"
-    anywhere = Simulation(
-        compose_cfg(
-            "controller.stepping.hop.max_ahead=null", "controller.stepping.hop.directions=null"
-        )
-    )
+    anywhere = Simulation(compose_cfg(*limits))
     try:
-        hopped = anywhere.run(TrialSpec(push=push(350.0, 324.0), record=True))
-    finally:
-        anywhere.close()
-    assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])
-    assert hopped.outcome != "stopped"
-
-
-def test_a_push_a_little_forward_of_sideways_crosses_within_max_ahead(
-    sim: Simulation, compose_cfg: Callable
-) -> None:
-    # 350 N at 315°: the LIPM point lies beyond the support sole and within hop.max_ahead, but
-    # the CoM velocity points 45° from forward toward the support side, outside
-    # hop.directions (50° on): the left foot crosses and the robot stops; with no direction
-    # limit it hops and falls.
-    assert sim.cfg.controller.stepping.hop.directions[0] == pytest.approx(50.0)
-    r = sim.run(TrialSpec(push=push(350.0, 315.0), record=True))
-    assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
-    assert r.outcome == "stopped"
-    anywhere = Simulation(compose_cfg("controller.stepping.hop.directions=null"))
-    try:
-        hopped = anywhere.run(TrialSpec(push=push(350.0, 315.0), record=True))
+        hopped = anywhere.run(TrialSpec(push=push(350.0, angle), record=True))
     finally:
         anywhere.close()
     assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])
