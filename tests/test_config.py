@@ -104,7 +104,10 @@ def test_bad_swing_times_name_the_key_and_what_is_expected(
         validate(compose_cfg("controller.swing.short_duration=-1"))
     with pytest.raises(ConfigError, match=r"short_travel=0.6 >= long_travel=0.5: expected short"):
         validate(compose_cfg("controller.swing.short_travel=0.6"))
+    with pytest.raises(ConfigError, match=r"tandem_x_fraction_behind=1.5: expected null \(tan"):
+        validate(compose_cfg("controller.swing.tandem_x_fraction_behind=1.5"))
     validate(compose_cfg("controller.swing.short_duration=0.2"))  # a good value passes
+    validate(compose_cfg("controller.swing.tandem_x_fraction_behind=null"))
 
 
 @pytest.mark.parametrize(

@@ -58,7 +58,9 @@ def test_quintic_meets_its_boundary_conditions() -> None:
     np.testing.assert_allclose(a, 0.0, atol=1e-9)
 
 
-def _swing(target: tuple[float, float], crossing: bool = False) -> SwingTrajectory:
+def _swing(
+    target: tuple[float, float], crossing: bool = False, behind: float | None = None
+) -> SwingTrajectory:
     return SwingTrajectory(
         t0=0.0,
         start=np.array([0.0, 0.09, 0.05]),
@@ -79,6 +81,7 @@ def _swing(target: tuple[float, float], crossing: bool = False) -> SwingTrajecto
         max_step=0.65,
         side=1.0,  # the left foot, beside the right support foot
         crossing=crossing,
+        tandem_x_fraction_behind=behind,
     )
 
 
@@ -169,6 +172,18 @@ def test_a_tandem_step_is_not_a_crossing_step() -> None:
     sw = _swing((0.3, -0.05))
     assert not sw.crossing and sw.duration == pytest.approx(0.25)
     np.testing.assert_allclose(sw(0.25)[0], [0.3, -0.05, -0.03], atol=1e-9)
+
+
+@pytest.mark.parametrize(("target", "fraction"), [((-0.4, -0.2), 0.4), ((0.4, -0.2), 0.6)])
+def test_a_tandem_step_behind_has_its_own_x_fraction(target: tuple, fraction: float) -> None:
+    """Behind the support foot the x move ends at ``tandem_x_fraction_behind`` of the travel
+    (0.4 here), ahead at ``tandem_x_fraction`` (0.6); either way the foot lands on target."""
+    sw = _swing(target, behind=0.4)
+    t_travel = 0.85 * 0.25
+    t_x = fraction * t_travel
+    np.testing.assert_allclose(sw(t_x + 1e-9)[0][0], target[0], atol=1e-6)  # x done by then
+    assert abs(sw(t_x - 0.02)[0][0] - target[0]) > 1e-3  # and not long before
+    np.testing.assert_allclose(sw(0.25)[0], [*target, -0.03], atol=1e-9)
 
 
 def test_clamp_to_foot() -> None:

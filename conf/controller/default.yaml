@@ -36,6 +36,12 @@ swing:
                            # goes sideways (half a foot + the shin radius + 3 cm)
   tandem_x_fraction: 0.6   # a tandem step (ahead of or behind the support foot) moves along x
                            # in this fraction of the travel
+  tandem_x_fraction_behind: null  # the same for a tandem step behind the support foot (null:
+                           # tandem_x_fraction). Measured, left off: 0.7 ahead and 0.5 behind lift
+                           # pure LIPM from 133 to 143 of the 180 test pushes (backward 26 -> 30,
+                           # forward 31 -> 37; the random set 130 -> 133), but not the learners
+                           # (GP / kNN / cubic 153 / 151 / 145 -> 152 / 153 / 149) nor on-line RBF
+                           # (seeds 0/1/2 91.7/92.9/93.5 -> 90.8/92.1/93.2 %)
   # A crossing step (target beyond the support foot's far side) passes in front of it, high:
   crossing_duration: 0.3   # s, decision event to the end of a crossing path
   crossing_clearance: 0.1  # m, sole above the floor while it goes sideways

@@ -140,6 +140,7 @@ class SwingConfig:
     foot_clearance: float = MISSING  # m, kept between the swing and the support sole edges
     crossing_distance: float = MISSING  # m along x from the support sole before crossing over
     tandem_x_fraction: float = MISSING  # of the travel time, for the x motion of a tandem step
+    tandem_x_fraction_behind: float | None = MISSING  # the same behind the support foot (None: =)
     crossing_duration: float = MISSING  # s, decision event to planned touchdown of a crossing
     crossing_clearance: float = MISSING  # m, sole height above the floor while crossing over
     crossing_lift_fraction: float = MISSING  # of crossing_duration: risen and clear along x
@@ -656,6 +657,16 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         for key in ("duration", "short_duration", "long_travel")
     ),
     ("controller.swing.short_travel", lambda x: _is_number(x) and x >= 0, "a finite number >= 0"),
+    (
+        "controller.swing.tandem_x_fraction",
+        lambda x: _is_number(x) and 0 < x <= 1,
+        "a fraction of the travel time in (0, 1]",
+    ),
+    (
+        "controller.swing.tandem_x_fraction_behind",
+        lambda x: x is None or (_is_number(x) and 0 < x <= 1),
+        "null (tandem_x_fraction) or a fraction of the travel time in (0, 1]",
+    ),
     (
         "controller.stopping.next_step.stance",
         lambda x: x in ("single", "double"),

@@ -321,6 +321,7 @@ class SwingTrajectory:
         max_step: float,
         side: float,
         crossing: bool = False,
+        tandem_x_fraction_behind: float | None = None,
     ) -> None:
         self.t0 = t0
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
@@ -328,6 +329,9 @@ class SwingTrajectory:
         self._half = (float(self.keep_half[0]), float(self.keep_half[1]))
         self.crossing_distance = crossing_distance
         self.tandem_x_fraction = tandem_x_fraction
+        self.tandem_x_fraction_behind = (
+            tandem_x_fraction if tandem_x_fraction_behind is None else tandem_x_fraction_behind
+        )
         self.retarget_tolerance = retarget_tolerance
         self.max_step = max_step
         # Which side of the support foot the swing foot belongs on: the left foot's is the
@@ -403,6 +407,7 @@ class SwingTrajectory:
             keep_out=keep_out,
             crossing_distance=sw.crossing_distance,
             tandem_x_fraction=sw.tandem_x_fraction,
+            tandem_x_fraction_behind=sw.tandem_x_fraction_behind,
             crossing_duration=sw.crossing_duration,
             crossing_clearance=sw.crossing_clearance,
             crossing_lift_fraction=sw.crossing_lift_fraction,
@@ -487,7 +492,9 @@ class SwingTrajectory:
         if tandem:
             # Travel along x first (over a fraction of the remaining time), and start the
             # sideways motion once the x path is clear of the support shin.
-            t_x = t + self.tandem_x_fraction * (self.t_travel - t)
+            behind = tx < self._centre[0]
+            fraction = self.tandem_x_fraction_behind if behind else self.tandem_x_fraction
+            t_x = t + fraction * (self.t_travel - t)
             self._x = Quintic.plan(t, t_x, x, vx, ax, [tx])
             t_side = _first_clear(
                 np.array(self._x._rows[0]), self._x.t0, self._x.t1, t, t_x, 50,
