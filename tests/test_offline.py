@@ -33,7 +33,12 @@ SUMMARY_KEYS = (
     "test.trials",
     "learner",
 )
-FIGURES = ("fig2_capture_grid.png", "fig3_offset_fit.png", "fig4_stopping_error.png")
+FIGURES = (
+    "fig2_capture_grid.png",
+    "fig3_offset_fit.png",
+    "fig4_stopping_error.png",
+    "fig_step_error.png",
+)
 
 
 def test_second_learner_reuses_the_training_sweep(tmp_path: Path) -> None:

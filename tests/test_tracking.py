@@ -40,7 +40,12 @@ from tests.conftest import pushrec, run_dir
 
 pytestmark = pytest.mark.slow  # composes configs and opens MLflow stores
 
-FIGURES = ("fig2_capture_grid.png", "fig3_offset_fit.png", "fig4_stopping_error.png")
+FIGURES = (
+    "fig2_capture_grid.png",
+    "fig3_offset_fit.png",
+    "fig4_stopping_error.png",
+    "fig_step_error.png",
+)
 INSTALL_CHROMIUM = "sudo apt-get install -y chromium  (or: bash scripts/install-system-deps.sh)"
 CHROMIUM_FLAGS = (
     "--headless",

@@ -244,6 +244,38 @@ def offset_fit_figure(
     return _save(fig, path)
 
 
+def _push_grid_panels(
+    forces: np.ndarray,
+    angles: np.ndarray,
+    values: dict[str, np.ndarray],
+    stops: dict[str, np.ndarray],
+    *,
+    norm: Any,
+    cmap: str,
+    label: str,
+    panel_titles: dict[str, str],
+    title: str,
+    path: Path,
+    extend: str = "neither",
+) -> Path:
+    """One (force × direction) colour map per calculator on one scale, stopped pushes dotted."""
+    fig, axes = plt.subplots(1, len(values), figsize=(5.5 * len(values), 4), squeeze=False)
+    im = None
+    for ax, (name, v) in zip(axes[0], values.items(), strict=True):
+        im = ax.pcolormesh(
+            angles, forces, np.ma.masked_invalid(v), norm=norm, cmap=cmap, shading="nearest"
+        )
+        fy, ax_ = np.nonzero(stops[name])
+        ax.plot(angles[ax_], forces[fy], "o", color="hotpink", mec="k", ms=6, label="stopped")
+        ax.set_title(panel_titles[name], fontsize=9)
+        ax.set_xlabel("push direction (deg)")
+        ax.set_ylabel("push force (N, 0.05 s)")
+    assert im is not None
+    fig.colorbar(im, ax=axes[0].tolist(), label=label, extend=extend)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path, bbox_inches="tight")
+
+
 def stopping_error_figure(
     forces: np.ndarray,
     angles: np.ndarray,
@@ -268,25 +300,62 @@ def stopping_error_figure(
     finite = np.concatenate([e[np.isfinite(e)].ravel() for e in errors.values()] + [np.ones(1)])
     vmin = max(float(finite[finite > 0].min()) if (finite > 0).any() else 1e-4, 1e-4)
     norm = LogNorm(vmin=vmin, vmax=max(float(finite.max()), vmin * 10))
-    fig, axes = plt.subplots(1, len(errors), figsize=(5.5 * len(errors), 4), squeeze=False)
-    im = None
-    for ax, (name, e) in zip(axes[0], errors.items(), strict=True):
-        im = ax.pcolormesh(
-            angles, forces, np.ma.masked_invalid(e), norm=norm, cmap="viridis", shading="nearest"
-        )
-        fy, ax_ = np.nonzero(stops[name])
-        ax.plot(angles[ax_], forces[fy], "o", color="hotpink", mec="k", ms=6, label="stopped")
+    titles = {}
+    for name, e in errors.items():
         ms = float(np.nanmean(e**2)) if np.isfinite(e).any() else float("nan")
-        ax.set_title(
-            f"{name}: {int(stops[name].sum())}/{e.size} stopped, mean E² = {ms:.4f} J²/kg²",
-            fontsize=9,
+        titles[name] = (
+            f"{name}: {int(stops[name].sum())}/{e.size} stopped, mean E² = {ms:.4f} J²/kg²"
         )
-        ax.set_xlabel("push direction (deg)")
-        ax.set_ylabel("push force (N, 0.05 s)")
-    assert im is not None
-    fig.colorbar(im, ax=axes[0].tolist(), label="stopping error E (J/kg)")
-    fig.suptitle(title, fontsize=10)
-    return _save(fig, path, bbox_inches="tight")
+    return _push_grid_panels(
+        forces, angles, errors, stops, norm=norm, cmap="viridis",
+        label="stopping error E (J/kg)", panel_titles=titles, title=title, path=path,
+    )  # fmt: skip
+
+
+def step_error_figure(
+    forces: np.ndarray,
+    angles: np.ndarray,
+    errors: dict[str, np.ndarray],
+    stops: dict[str, np.ndarray],
+    *,
+    tolerance: float,
+    title: str,
+    path: Path,
+    scale_max: float = 0.2,
+) -> Path:
+    """Desired-to-actual step error of every test push (where the foot did not land as asked).
+
+    Args:
+        forces: (F,) push magnitudes, N.
+        angles: (A,) push directions, degrees.
+        errors: panel name → (F, A) distance from the desired step to the touchdown, m (NaN:
+            no touchdown).
+        stops: panel name → (F, A) booleans, pushes that ended in a Stopped State (dots).
+        tolerance: m; each panel's title counts the pushes that landed farther than this.
+        scale_max: m, the top of the colour scale (farther misses get its colour).
+        title: figure title.
+        path: PNG to write.
+    """
+    from matplotlib.colors import Normalize
+
+    cm = {name: e * 100.0 for name, e in errors.items()}
+    finite = np.concatenate([e[np.isfinite(e)].ravel() for e in cm.values()] + [np.ones(1)])
+    top = max(float(finite.max()), 1.0)
+    vmax = min(top, scale_max * 100.0)  # a few far misses would wash out the rest
+    norm = Normalize(vmin=0.0, vmax=vmax)
+    titles = {}
+    for name, e in cm.items():
+        mean = float(np.nanmean(e)) if np.isfinite(e).any() else float("nan")
+        far = int(np.sum(e[np.isfinite(e)] > tolerance * 100.0))
+        titles[name] = (
+            f"{name}: mean {mean:.1f} cm, {far}/{e.size} beyond {tolerance * 100:g} cm, "
+            f"{int(stops[name].sum())} stopped"
+        )
+    return _push_grid_panels(
+        forces, angles, cm, stops, norm=norm, cmap="magma",
+        label="step error, desired to actual (cm)", panel_titles=titles, title=title, path=path,
+        extend="max" if top > vmax else "neither",
+    )  # fmt: skip
 
 
 def running_average(x: np.ndarray, window: int) -> np.ndarray:

@@ -549,3 +549,18 @@ def _figures(
         title="stopping error per test push",
         path=out_dir / "fig4_stopping_error.png",
     )
+
+    # Where the foot did not land where the calculator asked (issue 11: capture points count at
+    # the actual steps).
+    def step_error(r: TrialResult) -> float:
+        return float(ev.step_errors([r])[0])
+
+    plots.step_error_figure(
+        forces,
+        angles,
+        {"LIPM": grid_of(lipm, step_error), "learned": grid_of(learned, step_error)},
+        stops,
+        tolerance=float(cfg.push.target.tolerance),
+        title="desired-to-actual step error per test push",
+        path=out_dir / "fig_step_error.png",
+    )
