@@ -332,9 +332,9 @@ def step_error_figure(
             no touchdown).
         stops: panel name → (F, A) booleans, pushes that ended in a Stopped State (dots).
         tolerance: m; each panel's title counts the pushes that landed farther than this.
-        scale_max: m, the top of the colour scale (farther misses get its colour).
         title: figure title.
         path: PNG to write.
+        scale_max: m, the top of the colour scale (farther misses get its colour).
     """
     from matplotlib.colors import Normalize
 
