@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -21,13 +22,16 @@ KEYS = (
 )
 
 
-def run_cli(tmp_path: Path, *overrides: str) -> tuple[Path, list[str]]:
+def run_cli(
+    tmp_path: Path, *overrides: str, env: dict[str, str] | None = None
+) -> tuple[Path, list[str]]:
     out = tmp_path / "run"
     proc = subprocess.run(
         [sys.executable, "-m", "pushrec.cli", f"hydra.run.dir={out}", "tracking=none", *overrides],
         capture_output=True,
         text=True,
         check=True,
+        env=env,
     )
     lines = proc.stdout.strip().splitlines()
     return out, lines
@@ -51,6 +55,23 @@ def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path)
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for col in ("time", "phase", "com_x", "com_vel_y", "ankle_x", "cop_x", "tau_left_knee"):
         assert col in header
+
+
+@pytest.mark.slow
+def test_the_last_line_names_the_directory_when_pybullet_prints_into_a_pipe(
+    tmp_path: Path,
+) -> None:
+    """PyBullet's C prints (``argv[0]=`` when a plugin loads) leave the run directory last.
+
+    Into a pipe C's stdio buffers until exit; with Python buffering too (no
+    ``PYTHONUNBUFFERED``) those lines came after the CLI's last one unless flushed at once.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    out, lines = run_cli(
+        tmp_path, "backend=pybullet", "push.force=0", "trial.duration=1.0", env=env
+    )
+    assert Path(lines[-1]) == out
+    assert lines[-2].startswith("outcome=")
 
 
 @pytest.mark.slow

@@ -22,6 +22,7 @@ either simulator.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -38,6 +39,20 @@ from pushrec.backends import overlay
 from pushrec.backends.base import Dynamics, RobotState, SimulatorClock
 from pushrec.backends.mjmodel import ModelView
 from pushrec.mjcf import compile_model
+
+
+def flush_c_stdout() -> None:
+    """Flush C's stdio buffers now.
+
+    PyBullet prints through them (``pybullet build time: ...`` at import, ``argv[0]=`` when a
+    plugin loads). Into a pipe C buffers until the process exits, so those lines would come
+    after everything Python printed, the CLI's last line (the run directory) included.
+    """
+    with contextlib.suppress(OSError, AttributeError, TypeError):  # no C library to call
+        ctypes.CDLL(None).fflush(None)
+
+
+flush_c_stdout()  # the import's banner
 
 RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
 # rad/s: PyBullet's joint-speed clamp (its maxJointVelocity, 100 by default) set far above any
@@ -82,6 +97,7 @@ class PybulletBackend(SimulatorClock):
         renderer = self.client.loadPlugin("tinyRendererPlugin")
         if renderer >= 0:
             self.client.unloadPlugin(renderer)
+        flush_c_stdout()
         self._dir = tempfile.TemporaryDirectory(prefix="pushrec-urdf-")
         self._urdf = Path(self._dir.name) / f"{robot.cfg.name}.urdf"
         self._urdf.write_text(urdf.to_urdf(robot, visuals=False))  # physics only (above)
