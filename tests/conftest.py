@@ -72,15 +72,7 @@ def pushrec(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
 
 
 def run_dir(proc: subprocess.CompletedProcess[str]) -> Path:
-    """The run directory the CLI prints last.
-
-    PyBullet's C code prints too (``argv[0]=`` when a plugin loads), through a C buffer that
-    a pipe flushes only at exit, after Python's lines: the last line that is a directory.
-    """
-    lines = proc.stdout.strip().splitlines()
-    dirs = [Path(line) for line in lines if line.strip() and Path(line).is_dir()]
-    assert dirs, f"no run directory in the CLI's output: {lines[-5:]}"
-    return dirs[-1]
+    return Path(proc.stdout.strip().splitlines()[-1])
 
 
 def summary_of(proc: subprocess.CompletedProcess[str]) -> dict:

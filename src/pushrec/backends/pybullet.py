@@ -44,15 +44,13 @@ from pushrec.mjcf import compile_model
 def flush_c_stdout() -> None:
     """Flush C's stdio buffers now.
 
-    PyBullet prints through them (``pybullet build time: ...`` at import, ``argv[0]=`` when a
-    plugin loads). Into a pipe C buffers until the process exits, so those lines would come
-    after everything Python printed, the CLI's last line (the run directory) included.
+    PyBullet prints through them (``argv[0]=`` when a plugin loads). Into a pipe C buffers
+    until the process exits, so that line would come after everything Python printed, the
+    CLI's last line (the run directory) included.
     """
     with contextlib.suppress(OSError, AttributeError, TypeError):  # no C library to call
         ctypes.CDLL(None).fflush(None)
 
-
-flush_c_stdout()  # the import's banner
 
 RENDER_FOV_DEG = 45.0  # vertical field of view, as MuJoCo's default free camera
 # rad/s: PyBullet's joint-speed clamp (its maxJointVelocity, 100 by default) set far above any
