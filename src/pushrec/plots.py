@@ -244,6 +244,11 @@ def offset_fit_figure(
     return _save(fig, path)
 
 
+def _finite_values(values: dict[str, np.ndarray]) -> np.ndarray:
+    """Every finite value of the panels, flat, and a 1 (so that a scale has a top)."""
+    return np.concatenate([v[np.isfinite(v)].ravel() for v in values.values()] + [np.ones(1)])
+
+
 def _push_grid_panels(
     forces: np.ndarray,
     angles: np.ndarray,
@@ -297,7 +302,7 @@ def stopping_error_figure(
     """
     from matplotlib.colors import LogNorm
 
-    finite = np.concatenate([e[np.isfinite(e)].ravel() for e in errors.values()] + [np.ones(1)])
+    finite = _finite_values(errors)
     vmin = max(float(finite[finite > 0].min()) if (finite > 0).any() else 1e-4, 1e-4)
     norm = LogNorm(vmin=vmin, vmax=max(float(finite.max()), vmin * 10))
     titles = {}
@@ -339,7 +344,7 @@ def step_error_figure(
     from matplotlib.colors import Normalize
 
     cm = {name: e * 100.0 for name, e in errors.items()}
-    finite = np.concatenate([e[np.isfinite(e)].ravel() for e in cm.values()] + [np.ones(1)])
+    finite = _finite_values(cm)
     top = max(float(finite.max()), 1.0)
     vmax = min(top, scale_max * 100.0)  # a few far misses would wash out the rest
     norm = Normalize(vmin=0.0, vmax=vmax)
