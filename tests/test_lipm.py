@@ -18,6 +18,31 @@ def test_capture_point_formula() -> None:
     np.testing.assert_allclose(xi, [0.1 + 0.5 * np.sqrt(0.9 / G), -0.2 + 0.3 * np.sqrt(0.9 / G)])
 
 
+def test_capture_point_after_a_flight_integrates_the_two_phases() -> None:
+    """LIPM on the CoP, then ballistic: against a fine Euler integration of the same model."""
+    x0, v0, p = np.array([0.02, -0.05]), np.array([0.3, -0.7]), np.array([0.0, -0.01])
+    height, stance, flight = 0.9, 0.05, 0.12
+    w2, dt = G / height, 1e-6
+    x, v = x0.copy(), v0.copy()
+    for _ in range(round(stance / dt)):
+        v = v + w2 * (x - p) * dt
+        x = x + v * dt
+    x = x + v * flight  # no horizontal force in the air
+    expected = x + v / np.sqrt(w2)
+    got = lipm.capture_point_after_flight(x0, v0, p, height, G, stance, flight)
+    np.testing.assert_allclose(got, expected, atol=1e-5)
+    # No flight: the LIPM's prediction p + (ξ − p)·e^{ωt}.
+    xi = lipm.capture_point(x0, v0, height, G)
+    np.testing.assert_allclose(
+        lipm.capture_point_after_flight(x0, v0, p, height, G, stance, 0.0),
+        p + (xi - p) * np.exp(np.sqrt(w2) * stance),
+    )
+    # A flight moves the capture point by the takeoff velocity times its length, less than
+    # the LIPM on the CoP would over the same time (it diverges from the CoP).
+    lipm_all = p + (xi - p) * np.exp(np.sqrt(w2) * (stance + flight))
+    assert np.linalg.norm(got - p) < np.linalg.norm(lipm_all - p)
+
+
 @pytest.mark.parametrize(
     ("x", "v", "height", "expected"),
     [

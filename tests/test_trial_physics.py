@@ -213,6 +213,40 @@ def test_a_push_toward_the_stance_side_is_caught_by_a_hop(
     assert crossing_sim.run(TrialSpec(push=push(350.0, 270.0))).outcome != "stopped"
 
 
+def test_a_longer_hop_with_a_ballistic_prediction_lands_where_it_was_asked(
+    sim: Simulation, compose_cfg: Callable
+) -> None:
+    # 350 N to the right. Asked 10 cm beyond the LIPM point, the default hop (0.12 s flight)
+    # lands 3 cm or more short; with a 0.16 s flight the sole gets there (within 1 cm). At the
+    # LIPM point itself the longer hop then steps past the capture region, unless the
+    # push-off's query predicts the capture point at the floor contact with a ballistic
+    # flight (``hop.predict_flight``), which puts it nearer the support foot: that one stops.
+    far = TrialSpec(push=push(350.0, 270.0), offset=(0.0, -0.1))
+    short = sim.run(far)
+    assert short.actual_step[1] - short.desired_step[1] > 0.03, (
+        short.actual_step,
+        short.desired_step,
+    )
+    hop = "controller.stepping.hop"
+    longer = Simulation(compose_cfg(f"{hop}.flight_time=0.16"))
+    ballistic = Simulation(compose_cfg(f"{hop}.flight_time=0.16", f"{hop}.predict_flight=true"))
+    try:
+        r = ballistic.run(far)
+        assert np.linalg.norm(r.actual_step - r.desired_step) < 0.01, (
+            r.actual_step,
+            r.desired_step,
+        )
+        at_lipm = TrialSpec(push=push(350.0, 270.0), offset=(0.0, 0.0))
+        lipm_all_way, predicted = longer.run(at_lipm), ballistic.run(at_lipm)
+    finally:
+        longer.close()
+        ballistic.close()
+    assert lipm_all_way.outcome != "stopped" and predicted.outcome == "stopped"
+    support_y = sim.initial_state().feet["right"].pos[1]
+    nearer = support_y - predicted.lipm_capture_point[1]
+    assert support_y - lipm_all_way.lipm_capture_point[1] - nearer > 0.02
+
+
 @pytest.mark.parametrize(
     ("angle", "limits"),
     [

@@ -129,6 +129,15 @@ stepping:                # π_step: balance, then the capture step
     depth: 0.02          # m below the floor at the end of the path
     hold_kp: 400.0       # 1/s², the free leg's joint PD during the flight
     hold_kd: 40.0        # 1/s
+    predict_flight: false  # the push-off's queries predict the capture point at the planned floor
+                         # contact, ballistic in the air (no CoP acts there); false: the LIPM on
+                         # the push-off's CoP all the way to the end of the landing path.
+                         # Measured, left off: with flight_time 0.16 the hop lands where asked
+                         # (step error 1.4 cm, 2.7 now) and 350 N at 270 deg has 41 capture
+                         # points, 40 at the actual steps (45 / 36 now), but pure LIPM stops 113
+                         # of the 180 test pushes (133 now; right sector 18 of 45, 37 now) and
+                         # GP / kNN / cubic 145 / 142 / 130 (153 / 151 / 145): the short hop's
+                         # landing, compressed toward the support foot, stops more pushes
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
 stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted

@@ -179,6 +179,9 @@ class HopConfig:
     depth: float = MISSING  # m below the floor at the end of the path
     hold_kp: float = MISSING  # 1/s², joint PD of the free leg during the flight
     hold_kd: float = MISSING  # 1/s
+    # the push-off's queries predict the capture point at the planned floor contact with a
+    # ballistic flight (no CoP in the air); False: the LIPM on the push-off's CoP to the path's end
+    predict_flight: bool = MISSING
 
 
 @dataclass

@@ -26,6 +26,32 @@ def capture_point(
     )
 
 
+def capture_point_after_flight(
+    com_xy: np.ndarray,
+    com_vel_xy: np.ndarray,
+    cop_xy: np.ndarray,
+    height: float,
+    gravity: float,
+    stance_time: float,
+    flight_time: float,
+) -> np.ndarray:
+    """Capture point at the landing of a hop: LIPM on a fixed CoP, then a ballistic flight.
+
+    For ``stance_time`` the CoM follows ``ẍ = ω²(x − p)`` on the CoP ``p``
+    (``x − p = (x₀ − p) cosh ωt + ẋ₀/ω sinh ωt``); over ``flight_time`` no contact force acts
+    on it horizontally, so ``ẋ`` is constant and the capture point at landing is
+    ``ξ_takeoff + ẋ_takeoff · flight_time``. With no flight it is the LIPM prediction
+    ``p + (ξ − p) e^{ωt}``.
+    """
+    w = omega(height, gravity)
+    x, v, p = (np.asarray(a, dtype=float) for a in (com_xy, com_vel_xy, cop_xy))
+    t = max(stance_time, 0.0)
+    c, s = math.cosh(w * t), math.sinh(w * t)
+    x1 = p + (x - p) * c + v / w * s
+    v1 = (x - p) * w * s + v * c
+    return x1 + v1 / w + v1 * max(flight_time, 0.0)
+
+
 def stopping_energy(
     com_rel_xy: np.ndarray | Sequence[float],
     com_vel_xy: np.ndarray | Sequence[float],

@@ -4,7 +4,9 @@ The Stepping Control System queries it at the decision event and, in ``continuou
 every control tick of the swing until ``freeze`` seconds before the planned touchdown. With
 ``predict: touchdown`` the LIPM point is propagated to the planned touchdown time under the
 current support CoP (``ξ(t_td) = p + (ξ − p)·e^{ω (t_td − t)}``): a model prediction, not a look
-into the simulator's future.
+into the simulator's future. A hop's query (``flight_time`` > 0) ends its prediction with a
+ballistic flight instead (:func:`~pushrec.lipm.capture_point_after_flight`): in the air no CoP
+acts, and the CoM keeps its takeoff velocity.
 
 Offsets (fixed or learned) are those of a step from the right foot, the support of every
 first step; a follow-up step from the left foot (``trial.max_steps`` > 1) queries the mirror
@@ -86,12 +88,28 @@ class StepLocationCalculator:
         cop: np.ndarray,
         time_to_touchdown: float,
         step_index: int = 1,
+        flight_time: float = 0.0,
     ) -> DecisionState:
-        """The state a query sees, with its LIPM capture point."""
+        """The state a query sees, with its LIPM capture point.
+
+        ``flight_time``: the last part of ``time_to_touchdown`` that is a flight (a hop's), in
+        which the prediction is ballistic.
+        """
         foot = state.feet[support]
         height = max(float(state.com[2] - foot.pos[2]), 0.1)
         xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, self.gravity)
-        if self.predict == "touchdown":
+        if self.predict == "touchdown" and flight_time > 0.0:
+            flight = min(flight_time, max(time_to_touchdown, 0.0))
+            xi = lipm.capture_point_after_flight(
+                state.com[:2],
+                state.com_vel[:2],
+                cop,
+                height,
+                self.gravity,
+                stance_time=time_to_touchdown - flight,
+                flight_time=flight,
+            )
+        elif self.predict == "touchdown":
             w = lipm.omega(height, self.gravity)
             xi = cop + (xi - cop) * math.exp(w * max(time_to_touchdown, 0.0))
         rot = foot.rot

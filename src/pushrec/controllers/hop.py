@@ -9,7 +9,8 @@ A hop lands the *support* foot there instead, the free foot staying raised:
    accelerating upward at ``push_acc`` (a normal force of about m(g + a)), the CoP on the DCM
    law clamped to the sole, the free foot held; the calculator is queried (in ``continuous``
    mode) with the time left to the planned landing, so the learner's offset applies as to any
-   step;
+   step (with ``predict_flight``: the time to the planned floor contact, the flight's part of
+   it predicted ballistic, :func:`~pushrec.lipm.capture_point_after_flight`);
 2. flight, ``flight_time`` s planned: no contact is assumed. The support sole follows a path
    to the calculator's last answer (a minimum-jerk move over the whole flight sideways, up to
    ``clearance`` above the floor by ``rise_fraction`` of it and from ``down_fraction`` down to
@@ -112,6 +113,7 @@ class Hop:
         self._xy: Quintic | None = None
         self._rise: Quintic | None = None
         self._down: Quintic | None = None
+        self._contact: float | None = None
 
     @property
     def landing_time(self) -> float:
@@ -148,12 +150,18 @@ class Hop:
         self.cop = cop
         ttd = self.landing_time - state.time
         if self.calculator.accepts_query(first=False, time_to_touchdown=ttd):
+            flight = 0.0
+            if hop.predict_flight:
+                # To the planned floor contact, the flight's part of it ballistic.
+                flight = self._contact_after_takeoff
+                ttd = self.start + hop.push_time + flight - state.time
             decision = self.calculator.decision_state(
                 state,
                 support=self.support,
                 cop=cop,
                 time_to_touchdown=ttd,
                 step_index=self.step_index,
+                flight_time=flight,
             )
             self.query = self.calculator(decision)
         # The balance law's height PD, ``z̈ = kp (h* − h) − kd ż``, set to give push_acc.
@@ -178,23 +186,24 @@ class Hop:
         )
 
     def _plan_flight(self, state: RobotState) -> None:
-        hop, t0 = self.hop, state.time
+        t0 = state.time
         sole = state.feet[self.support]
         self.takeoff = t0
-        t1 = t0 + hop.flight_time
-        z0 = float(sole.pos[2])
-        self._xy = Quintic.plan(t0, t1, sole.pos[:2], sole.lin_vel[:2], np.zeros(2), self.target)
-        self._rise = Quintic.plan(
-            t0,
-            t0 + hop.rise_fraction * hop.flight_time,
-            sole.pos[2:],
-            sole.lin_vel[2:],
-            np.zeros(1),
-            np.array([z0 + hop.clearance]),
-        )
-        down = t0 + hop.down_fraction * hop.flight_time
-        x, v, a = _values(self._rise, down)
-        self._down = Quintic.plan(down, t1, np.array(x), np.array(v), np.array(a), [z0 - hop.depth])
+        self._xy = Quintic.plan(
+            t0, t0 + self.hop.flight_time, sole.pos[:2], sole.lin_vel[:2], np.zeros(2),
+            self.target,
+        )  # fmt: skip
+        self._rise, self._down = _height_path(self.hop, t0, float(sole.pos[2]), sole.lin_vel[2:])
+
+    @property
+    def _contact_after_takeoff(self) -> float:
+        """When the planned height path (from rest) reaches the floor after takeoff, s."""
+        if self._contact is None:
+            _, down = _height_path(self.hop, 0.0, 0.0, np.zeros(1))
+            ts = np.linspace(down.t0, down.t1, 201)
+            heights = np.array([_values(down, t)[0][0] for t in ts])
+            self._contact = float(ts[np.argmax(heights <= 0.0)])
+        return self._contact
 
     @property
     def target(self) -> np.ndarray:
@@ -217,6 +226,18 @@ class Hop:
         )  # fmt: skip
         qdd = hop.hold_kp * (self._q_hold - state.q) - hop.hold_kd * state.qd
         return flight_torques(dyn, flight_leg_qdd(dyn, self.support, sole_acc, qdd))
+
+
+def _height_path(hop: HopConfig, t0: float, z0: float, vz0: np.ndarray) -> tuple[Quintic, Quintic]:
+    """The sole's height in a flight from ``t0``: up to ``clearance``, then down below the floor."""
+    t1 = t0 + hop.flight_time
+    rise = Quintic.plan(
+        t0, t0 + hop.rise_fraction * hop.flight_time, np.array([z0]), vz0, np.zeros(1),
+        np.array([z0 + hop.clearance]),
+    )  # fmt: skip
+    down = t0 + hop.down_fraction * hop.flight_time
+    x, v, a = _values(rise, down)
+    return rise, Quintic.plan(down, t1, np.array(x), np.array(v), np.array(a), [z0 - hop.depth])
 
 
 def _values(path: Quintic, t: float) -> tuple[list[float], list[float], list[float]]:
