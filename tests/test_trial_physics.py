@@ -213,38 +213,59 @@ def test_a_push_toward_the_stance_side_is_caught_by_a_hop(
     assert crossing_sim.run(TrialSpec(push=push(350.0, 270.0))).outcome != "stopped"
 
 
-def test_a_longer_hop_with_a_ballistic_prediction_lands_where_it_was_asked(
+def test_the_hop_lands_where_it_was_asked_and_predicts_a_ballistic_flight(
     sim: Simulation, compose_cfg: Callable
 ) -> None:
-    # 350 N to the right. Asked 10 cm beyond the LIPM point, the default hop (0.12 s flight)
-    # lands 3 cm or more short; with a 0.16 s flight the sole gets there (within 1 cm). At the
-    # LIPM point itself the longer hop then steps past the capture region, unless the
-    # push-off's query predicts the capture point at the floor contact with a ballistic
-    # flight (``hop.predict_flight``), which puts it nearer the support foot: that one stops.
+    # 350 N to the right, asked 10 cm beyond the LIPM point. The 0.12 s flight of stops 33-35
+    # lands 3 cm or more short of it (the sole meets the floor before its sideways move ends);
+    # the default 0.14 s flight lands within 3 cm, and a 0.16 s one within 1 cm.
+    hop = "controller.stepping.hop"
+    assert sim.cfg.controller.stepping.hop.flight_time == pytest.approx(0.14)
+    assert sim.cfg.controller.stepping.hop.predict_flight
     far = TrialSpec(push=push(350.0, 270.0), offset=(0.0, -0.1))
-    short = sim.run(far)
+    old = Simulation(compose_cfg(f"{hop}.flight_time=0.12", f"{hop}.predict_flight=false"))
+    longest = Simulation(compose_cfg(f"{hop}.flight_time=0.16"))
+    no_prediction = Simulation(compose_cfg(f"{hop}.predict_flight=false"))
+    try:
+        short, r, exact = old.run(far), sim.run(far), longest.run(far)
+        at_lipm = [TrialSpec(push=push(f, 270.0), offset=(0.0, 0.0)) for f in (350.0, 400.0)]
+        lipm_all_way = [no_prediction.run(spec) for spec in at_lipm]
+    finally:
+        for s in (old, longest, no_prediction):
+            s.close()
     assert short.actual_step[1] - short.desired_step[1] > 0.03, (
         short.actual_step,
         short.desired_step,
     )
-    hop = "controller.stepping.hop"
-    longer = Simulation(compose_cfg(f"{hop}.flight_time=0.16"))
-    ballistic = Simulation(compose_cfg(f"{hop}.flight_time=0.16", f"{hop}.predict_flight=true"))
-    try:
-        r = ballistic.run(far)
-        assert np.linalg.norm(r.actual_step - r.desired_step) < 0.01, (
-            r.actual_step,
-            r.desired_step,
-        )
-        at_lipm = TrialSpec(push=push(350.0, 270.0), offset=(0.0, 0.0))
-        lipm_all_way, predicted = longer.run(at_lipm), ballistic.run(at_lipm)
-    finally:
-        longer.close()
-        ballistic.close()
-    assert lipm_all_way.outcome != "stopped" and predicted.outcome == "stopped"
+    assert np.linalg.norm(r.actual_step - r.desired_step) < 0.03, (r.actual_step, r.desired_step)
+    assert np.linalg.norm(exact.actual_step - exact.desired_step) < 0.01
+    # At the LIPM point itself: predicted to the path's end on the push-off's CoP, the point
+    # lies 3 cm or more too far out and the hop steps past the capture region; predicted with
+    # a ballistic flight to the floor contact (the default), it stops the robot.
     support_y = sim.initial_state().feet["right"].pos[1]
-    nearer = support_y - predicted.lipm_capture_point[1]
-    assert support_y - lipm_all_way.lipm_capture_point[1] - nearer > 0.02
+    for spec, without in zip(at_lipm, lipm_all_way, strict=True):
+        predicted = sim.run(spec)
+        assert without.outcome != "stopped" and predicted.outcome == "stopped", spec.push
+        nearer = support_y - predicted.lipm_capture_point[1]
+        assert support_y - without.lipm_capture_point[1] - nearer > 0.03
+
+
+def test_the_hops_free_foot_stays_clear_of_the_floor_through_the_landing(
+    sim: Simulation, compose_cfg: Callable
+) -> None:
+    # 150 N backward and to the right: a short hop. With the free leg held where it was
+    # (``hop.free_lift=0``) the body's drop into the landing brings the free sole down to the
+    # floor and the trial ends ``stepped``; raised 3 cm in the flight it stays up and stops.
+    spec = TrialSpec(push=push(150.0, 225.0), record=True)
+    held = Simulation(compose_cfg("controller.stepping.hop.free_lift=0.0"))
+    try:
+        low = held.run(spec)
+    finally:
+        held.close()
+    r = sim.run(spec)
+    assert r.timeseries is not None and "hop" in set(r.timeseries["phase"])
+    assert low.outcome == "stepped" and r.outcome == "stopped", (low.outcome, r.outcome)
+    assert max(r.timeseries["left_force"]) == 0.0
 
 
 @pytest.mark.parametrize(

@@ -119,8 +119,11 @@ stepping:                # π_step: balance, then the capture step
     window: 0.05         # s after the decision event a later query may still start one
     push_time: 0.06      # s of push-off
     push_acc: 5.0        # m/s², upward CoM acceleration asked for in the push-off
-    flight_time: 0.12    # s, takeoff to the end of the landing path; the sole moves sideways
-                         # over all of it (over 0.7 of it: 24 of the 45, over 0.9: 33)
+    flight_time: 0.14    # s, takeoff to the end of the landing path; the sole moves sideways
+                         # over all of it. 0.12 (stops 33-35): the sole meets the floor before
+                         # its sideways move ends and lands where it likes (350 N at 270 deg:
+                         # desired-to-actual slope 0.40 sideways, step error 9.1 cm; 0.14: 1.7
+                         # cm; 0.16: 0.4 cm, but fewer capture points: README, "Where the hop lands")
     clearance: 0.03      # m the sole rises above the floor
     rise_fraction: 0.4   # of flight_time: risen
     down_fraction: 0.6   # of flight_time: the descent starts; a sole contact from then on is
@@ -129,15 +132,16 @@ stepping:                # π_step: balance, then the capture step
     depth: 0.02          # m below the floor at the end of the path
     hold_kp: 400.0       # 1/s², the free leg's joint PD during the flight
     hold_kd: 40.0        # 1/s
-    predict_flight: false  # the push-off's queries predict the capture point at the planned floor
+    free_lift: 0.03      # m the flight's joint PD raises the free sole, relative to the torso, so
+                         # that it stays clear of the floor when the body drops into the landing
+                         # (0: held where it was; with flight_time 0.14 pure LIPM 129 -> 134 of
+                         # the 180 test pushes, 150 N at 225 deg 0 -> 37 capture points)
+    predict_flight: true # the push-off's queries predict the capture point at the planned floor
                          # contact, ballistic in the air (no CoP acts there); false: the LIPM on
-                         # the push-off's CoP all the way to the end of the landing path.
-                         # Measured, left off: with flight_time 0.16 the hop lands where asked
-                         # (step error 1.4 cm, 2.7 now) and 350 N at 270 deg has 41 capture
-                         # points, 40 at the actual steps (45 / 36 now), but pure LIPM stops 113
-                         # of the 180 test pushes (133 now; right sector 18 of 45, 37 now) and
-                         # GP / kNN / cubic 145 / 142 / 130 (153 / 151 / 145): the short hop's
-                         # landing, compressed toward the support foot, stops more pushes
+                         # the push-off's CoP all the way to the end of the landing path (stops
+                         # 33-35; 4 cm farther out at 350 N to the right). With flight_time 0.14:
+                         # pure LIPM 133 -> 129 of the 180 test pushes (the random set 130 ->
+                         # 134), GP / kNN 153 / 151 -> 154 / 153, oracle 173 -> 175
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
 stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted

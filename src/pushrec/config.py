@@ -179,6 +179,7 @@ class HopConfig:
     depth: float = MISSING  # m below the floor at the end of the path
     hold_kp: float = MISSING  # 1/s², joint PD of the free leg during the flight
     hold_kd: float = MISSING  # 1/s
+    free_lift: float = MISSING  # m the flight raises the free sole (relative to the torso)
     # the push-off's queries predict the capture point at the planned floor contact with a
     # ballistic flight (no CoP in the air); False: the LIPM on the push-off's CoP to the path's end
     predict_flight: bool = MISSING
@@ -696,7 +697,7 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             lambda x: _is_number(x) and x >= 0,
             "a finite number >= 0",
         )
-        for key in ("window", "push_acc", "clearance", "depth")
+        for key in ("window", "push_acc", "clearance", "depth", "free_lift")
     ),
     *(
         (

@@ -30,10 +30,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig, HopConfig
 from pushrec.controllers.balance import dcm_cop
-from pushrec.controllers.kinematics import Kinematics
+from pushrec.controllers.kinematics import Kinematics, rot_z
 from pushrec.controllers.swing import Quintic, foot_task_acc
 from pushrec.controllers.wholebody import _LEG0, N_BASE, flight_torques, single_support
 from pushrec.records import StepQuery
@@ -109,11 +110,32 @@ class Hop:
         self.takeoff: float | None = None  # when the flight began (the push-off's end)
         self.touchdown_time: float | None = None
         self.cop = np.zeros(2)
-        self._q_hold = state.q.copy()  # the free leg's joints, held during the flight
+        self._q_hold = self._raised_free_leg(state, self.hop.free_lift)  # held in the flight
         self._xy: Quintic | None = None
         self._rise: Quintic | None = None
         self._down: Quintic | None = None
         self._contact: float | None = None
+
+    def _raised_free_leg(self, state: RobotState, lift: float) -> np.ndarray:
+        """The joint posture with the free sole ``lift`` m higher relative to the torso, level.
+
+        The flight's joint PD holds the free leg there, so that the free foot stays clear of
+        the floor when the body drops into the landing (0: the posture at the hop's start).
+        """
+        q = state.q.copy()
+        if lift <= 0.0:
+            return q
+        rot, base = state.base_rot, state.base_pos
+        sole = state.feet[self.free].pos + np.array([0.0, 0.0, lift])
+        try:
+            raised = self.kin.leg_ik(self.free, rot.T @ (sole - base), rot.T @ rot_z(self.yaw), q)
+        except ValueError:
+            return q
+        names = rb.joint_names()
+        for j in rb.JOINT_TYPES:
+            i = names.index(f"{self.free}_{j}")
+            q[i] = raised[i]
+        return q
 
     @property
     def landing_time(self) -> float:
