@@ -139,9 +139,10 @@ stepping:                # π_step: balance, then the capture step
     predict_flight: true # the push-off's queries predict the capture point at the planned floor
                          # contact, ballistic in the air (no CoP acts there); false: the LIPM on
                          # the push-off's CoP all the way to the end of the landing path (stops
-                         # 33-35; 4 cm farther out at 350 N to the right). With flight_time 0.14:
-                         # pure LIPM 133 -> 129 of the 180 test pushes (the random set 130 ->
-                         # 134), GP / kNN 153 / 151 -> 154 / 153, oracle 173 -> 175
+                         # 33-35; 4 cm farther out at 350 N to the right). With flight_time 0.14
+                         # and free_lift (stop 36): pure LIPM 133 -> 134 of the 180 test pushes,
+                         # GP / kNN 153 / 151 -> 156 / 156, oracle 173 -> 175, step error 2.7 ->
+                         # 1.8 cm (README, "Where the hop lands")
   foot: {kp: 900.0, kd: 60.0, rot_kp: 400.0, rot_kd: 40.0}
 
 stopping:                # π_stop: CoP modulation on the new support foot, trailing leg lifted
