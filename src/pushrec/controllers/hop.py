@@ -14,10 +14,11 @@ A hop lands the *support* foot there instead, the free foot staying raised:
 2. flight, ``flight_time`` s planned: no contact is assumed. The support sole follows a path
    to the calculator's last answer (a minimum-jerk move over the whole flight sideways, up to
    ``clearance`` above the floor by ``rise_fraction`` of it and from ``down_fraction`` down to
-   ``depth`` below the floor), the free leg's joints held by a PD; the joint accelerations that
-   give the sole's acceleration follow from the floating-base equations of motion (the base is
-   ballistic), and :func:`~pushrec.controllers.wholebody.flight_torques` turns them into
-   torques, which the actuators clip to their limits as always;
+   ``depth`` below the floor), the free leg's joints held by a PD at the pose that raises its
+   sole ``free_lift`` (so that it stays clear of the floor in the landing); the joint
+   accelerations that give the sole's acceleration follow from the floating-base equations of
+   motion (the base is ballistic), and :func:`~pushrec.controllers.wholebody.flight_torques`
+   turns them into torques, which the actuators clip to their limits as always;
 3. landing: once the sole carries ``swing.touchdown_force`` while its path descends (from
    ``down_fraction`` of the flight on: a sole that scuffs the floor on the way up, as on
    PyBullet's contact model, has not landed), the hop has touched down and the stopping stance
