@@ -31,11 +31,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig, HopConfig
 from pushrec.controllers.balance import dcm_cop
-from pushrec.controllers.kinematics import Kinematics, rot_z
+from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.swing import Quintic, foot_task_acc
 from pushrec.controllers.wholebody import _LEG0, N_BASE, flight_torques, single_support
 from pushrec.records import StepQuery
@@ -123,20 +122,12 @@ class Hop:
         The flight's joint PD holds the free leg there, so that the free foot stays clear of
         the floor when the body drops into the landing (0: the posture at the hop's start).
         """
-        q = state.q.copy()
         if lift <= 0.0:
-            return q
-        rot, base = state.base_rot, state.base_pos
-        sole = state.feet[self.free].pos + np.array([0.0, 0.0, lift])
+            return state.q.copy()
         try:
-            raised = self.kin.leg_ik(self.free, rot.T @ (sole - base), rot.T @ rot_z(self.yaw), q)
+            return self.kin.raised_sole(state, self.free, lift, self.yaw)
         except ValueError:
-            return q
-        names = rb.joint_names()
-        for j in rb.JOINT_TYPES:
-            i = names.index(f"{self.free}_{j}")
-            q[i] = raised[i]
-        return q
+            return state.q.copy()
 
     @property
     def landing_time(self) -> float:

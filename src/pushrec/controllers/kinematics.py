@@ -7,11 +7,15 @@ description, no simulator), and foot geometry.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
 from pushrec import robot as rb
+
+if TYPE_CHECKING:
+    from pushrec.backends.base import RobotState
 
 
 def rot_axis(axis: np.ndarray | tuple[float, float, float], angle: float) -> np.ndarray:
@@ -230,6 +234,16 @@ class Kinematics:
         raise ValueError(
             f"{side} sole pose {pos} is out of reach (residual {np.linalg.norm(err):.3g})"
         )
+
+    def raised_sole(self, state: RobotState, side: str, lift: float, yaw: float) -> np.ndarray:
+        """Joint angles (12,) with ``side``'s sole ``lift`` m higher, level at heading ``yaw``.
+
+        The torso pose is the state's (the lift is relative to it); only that leg's joints
+        change. Raises ``ValueError`` (:meth:`leg_ik`) if the pose is out of reach.
+        """
+        rot, base = state.base_rot, state.base_pos
+        sole = state.feet[side].pos + np.array([0.0, 0.0, lift])
+        return self.leg_ik(side, rot.T @ (sole - base), rot.T @ rot_z(yaw), state.q)
 
 
 @njit(cache=True)

@@ -31,7 +31,7 @@ from pushrec import robot as rb
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
 from pushrec.controllers.balance import _dcm_cop, gain_vector
-from pushrec.controllers.kinematics import Kinematics, rot_z
+from pushrec.controllers.kinematics import Kinematics
 from pushrec.controllers.swing import Quintic
 from pushrec.controllers.wholebody import (
     _LEG0,
@@ -106,11 +106,8 @@ class StoppingControlSystem:
 
     def _lifted_pose(self, state: RobotState, lift: float) -> np.ndarray:
         """Trailing-leg joint angles with its sole ``lift`` m higher, level, same torso pose."""
-        rot, base = state.base_rot, state.base_pos
-        sole = state.feet[self.trailing].pos + np.array([0.0, 0.0, lift])
-        target_rot = rot.T @ rot_z(self.yaw)
         try:
-            q = self.kin.leg_ik(self.trailing, rot.T @ (sole - base), target_rot, state.q)
+            q = self.kin.raised_sole(state, self.trailing, lift, self.yaw)
         except ValueError:
             # Out of reach (a very long step): fold the knee instead.
             q = state.q.copy()
