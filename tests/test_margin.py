@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 import pytest
 from omegaconf import DictConfig
-from sklearn.linear_model import LinearRegression
+from sklearn.linear_model import LinearRegression, LogisticRegression
 
+from pushrec.config import ConfigError
 from pushrec.learners import margin as mg
 from pushrec.records import DecisionState
 from tests.conftest import pushrec, summary_of
@@ -99,3 +101,47 @@ def test_the_offline_run_reports_the_margin_per_push_and_draws_its_calibration(
     assert (tmp_path / "run" / "fig_margin_calibration.png").stat().st_size > 10_000
     p = pd.read_csv(tmp_path / "run" / "test.csv")["margin_p"]
     assert p.between(0.0, 1.0).all()
+
+
+def test_the_training_label_is_the_vote_of_the_grid_trials_about_the_learners_step() -> None:
+    """A lone stopped trial among failures is a hole, not a capture region (``label_radius``)."""
+    axis = np.array([-0.02, 0.0, 0.02])
+    grid = np.array([(x, y) for y in axis for x in axis])  # 3 x 3, 2 cm apart
+    d = _decision(0.3, 90.0)
+
+    def block(stopped: set[int]) -> list[SimpleNamespace]:
+        return [SimpleNamespace(outcome="stopped" if i in stopped else "fell") for i in range(9)]
+
+    learner = SimpleNamespace(offset=lambda _: np.array([0.001, 0.0]))  # nearest: the centre, 4
+    per_push = [
+        (None, block({4}), None, SimpleNamespace(decision=d)),  # the centre alone stopped
+        (None, block({1, 3, 5, 7}), None, SimpleNamespace(decision=d)),  # all but the centre
+        (None, block({4}), None, SimpleNamespace(decision=None)),  # no decision: left out
+    ]
+    states, alone = mg.training_set(per_push, grid, learner)
+    assert states == [d, d] and alone == [True, False]
+    # Within 2.5 cm: the centre and its 4 neighbours vote.
+    assert mg.training_set(per_push, grid, learner, 0.025, 0.5)[1] == [False, True]
+    assert mg.training_set(per_push, grid, learner, 0.025, 0.9)[1] == [False, False]
+    # A radius below the nearest trial's distance still asks that trial.
+    assert mg.training_set(per_push, grid, learner, 0.0005, 0.5)[1] == [True, False]
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("label_radius", -0.01),
+        ("label_radius", float("nan")),
+        ("label_fraction", 0.0),
+        ("label_fraction", 1.5),
+    ],
+)
+def test_a_bad_label_rule_names_the_key(key: str, value: float) -> None:
+    with pytest.raises(ConfigError, match=rf"margin\.{key}="):
+        mg.CapturabilityMargin(
+            name="x",
+            features=["com_speed"],
+            classifier=LogisticRegression(),
+            calibration_bins=5,
+            **{key: value},
+        )

@@ -10,3 +10,9 @@ classifier:
   _target_: sklearn.linear_model.LogisticRegression
   C: 1.0                 # inverse L2 strength on the standardised features
 calibration_bins: 10
+# The label of a training push: the training grid's trials within label_radius of the
+# learner's offset vote (the foot lands ~1.8 cm from the desired step; a 3 cm disc holds about
+# 6 trials of the 15 x 15 grid, 2.1 cm apart); "one step stops" when at least label_fraction
+# of them stopped. 0: the nearest trial alone (stops 29-36).
+label_radius: 0.03    # m
+label_fraction: 0.5

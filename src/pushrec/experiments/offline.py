@@ -162,7 +162,15 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         save_learner(learner, out_dir)
         margin = margin_mod.build(cfg.margin)
         if margin is not None:
-            margin.fit(*margin_mod.training_set(tr["per_push"], tr["offsets"], learner))
+            margin.fit(
+                *margin_mod.training_set(
+                    tr["per_push"],
+                    tr["offsets"],
+                    learner,
+                    margin.label_radius,
+                    margin.label_fraction,
+                )
+            )
         tcfg = test_config(cfg)
         sets = ["test", "test_random"] if proto.test.random.enabled else ["test"]
         tests = {name: _test_set(tcfg, proto, name, learner, store) for name in sets}

@@ -3,13 +3,21 @@
 A scikit-learn classifier with probabilities (``margin=gp``: a Gaussian-process classifier) on
 decision-state features (:mod:`pushrec.learners.features`), standardised. The off-line
 experiment fits it on its training sweep (:func:`training_set`: each training push's decision
-state, labelled by whether the grid trial nearest to the fitted learner's step for that push
+state, labelled by whether the grid trials about the fitted learner's step for that push
 stopped) and scores it on the test pushes against what happened there (the learned trial
 stopped after one step): ROC AUC, Brier score and a calibration curve.
+
+The label looks at more than the one grid trial nearest to the learner's offset: the foot
+lands about as far from the desired step as the grid is fine (the step error, 1.7–1.8 cm on
+average, against 2.1 cm between the offsets of the 15 × 15 training grid), so the grid trials
+within ``label_radius`` of the learner's offset vote, and the push counts as stopped by one
+step when at least ``label_fraction`` of them stopped (``label_radius`` 0: the nearest trial
+alone).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -20,6 +28,7 @@ from sklearn.metrics import roc_auc_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
+from pushrec.config import ConfigError
 from pushrec.learners import features as feats
 from pushrec.records import DecisionState, TrialResult
 
@@ -32,6 +41,10 @@ class CapturabilityMargin:
         features: decision-state feature names (:data:`~pushrec.learners.features.FEATURES`).
         classifier: a scikit-learn classifier with ``predict_proba`` (from YAML).
         calibration_bins: bins of the calibration curve.
+        label_radius: m; the training grid's trials this close to the learner's offset label a
+            training push (0: the nearest one alone).
+        label_fraction: the share of those trials that must have stopped for the label
+            "one step stops".
     """
 
     def __init__(
@@ -41,6 +54,8 @@ class CapturabilityMargin:
         features: Sequence[str],
         classifier: BaseEstimator,
         calibration_bins: int,
+        label_radius: float = 0.0,
+        label_fraction: float = 0.5,
     ) -> None:
         if not hasattr(classifier, "predict_proba"):
             raise TypeError(
@@ -51,6 +66,15 @@ class CapturabilityMargin:
         self.features = feats.check(features)
         self.classifier = classifier
         self.calibration_bins = int(calibration_bins)
+        if not (math.isfinite(label_radius) and label_radius >= 0.0):
+            raise ConfigError(
+                f"margin.label_radius={label_radius!r}: expected a finite number of metres >= 0"
+            )
+        if not (0.0 < label_fraction <= 1.0):
+            raise ConfigError(
+                f"margin.label_fraction={label_fraction!r}: expected a share in (0, 1]"
+            )
+        self.label_radius, self.label_fraction = float(label_radius), float(label_fraction)
         self.model: Any = None
         self.constant: float | None = None  # the probability when training saw one class only
 
@@ -100,12 +124,15 @@ def training_set(
     per_push: Sequence[tuple[Any, Sequence[TrialResult], Any, TrialResult]],
     offsets: np.ndarray,
     learner: Any,
+    radius: float = 0.0,
+    fraction: float = 0.5,
 ) -> tuple[list[DecisionState], list[bool]]:
     """Decision states and labels from the training sweep.
 
     Per training push (``(push, grid block, centroid, zero-offset trial)``): the zero-offset
-    trial's decision state, and whether the grid trial nearest to the offset ``learner``
-    answers for it stopped.
+    trial's decision state, and whether at least ``fraction`` of the grid trials within
+    ``radius`` of the offset ``learner`` answers for it stopped (none that close, e.g.
+    ``radius`` 0: the nearest trial alone).
     """
     decisions, labels = [], []
     grid = np.asarray(offsets, dtype=float)
@@ -114,9 +141,12 @@ def training_set(
         if d is None:
             continue
         off = np.asarray(learner.offset(d), dtype=float)
-        i = int(np.argmin(np.sum((grid - off) ** 2, axis=1)))
+        d2 = np.sum((grid - off) ** 2, axis=1)
+        i = int(np.argmin(d2))
+        near = np.flatnonzero(d2 <= radius * radius + 1e-12)
+        votes = [block[j].outcome == "stopped" for j in (near if near.size else [i])]
         decisions.append(d)
-        labels.append(block[i].outcome == "stopped")
+        labels.append(bool(np.mean(votes) >= fraction))
     return decisions, labels
 
 
