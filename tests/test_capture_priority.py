@@ -182,6 +182,7 @@ def test_a_weak_push_toward_the_support_side_gets_a_late_crossing_step(
         ("push.target.rule", "middle", "push.target.rule='middle': expected 'centroid'"),
         ("push.target.tolerance", -0.01, "push.target.tolerance=-0.01: expected a finite"),
         ("controller.stepping.crossing_window", -1.0, "crossing_window=-1.0: expected"),
+        ("controller.stepping.far_side_turn_time", 0.0, "far_side_turn_time=0.0: expected"),
         ("controller.stopping.cmp.max_offset", -0.05, "cmp.max_offset=-0.05: expected"),
         ("controller.stopping.cmp.max_tilt", 120.0, "cmp.max_tilt=120.0: expected"),
     ],

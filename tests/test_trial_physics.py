@@ -301,6 +301,26 @@ def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     assert hopped.outcome != "stopped"
 
 
+@pytest.mark.parametrize("angle", [318.0, 321.0])
+def test_a_far_side_turn_stops_a_push_forward_toward_the_stance_side(
+    sim: Simulation, compose_cfg: Callable, angle: float
+) -> None:
+    # 300 N forward and to the right: the first query's spot is short of the support sole's
+    # far edge, so the swing is an ordinary one, but its spot then moves beyond it and the
+    # left leg crosses in front. Without a turn the torso yaws freely the wrong way (the swing
+    # hip falls back), the thighs meet while the foot comes down and it lands on its toe: the
+    # trailing foot comes down. stepping.far_side_turn turns the torso as a crossing step does.
+    assert not sim.cfg.controller.stepping.far_side_turn
+    spec = TrialSpec(push=push(300.0, angle))
+    turning = Simulation(compose_cfg("controller.stepping.far_side_turn=true"))
+    try:
+        turned = turning.run(spec)
+    finally:
+        turning.close()
+    assert sim.run(spec).outcome == "stepped"
+    assert turned.outcome == "stopped", turned.outcome
+
+
 def test_550N_stepping_30cm_short_does_not_stop(sim: Simulation) -> None:
     # The stance cannot stop the robot: it falls, or the trailing foot comes down (a second
     # step, which the one-step trial counts as a failure).

@@ -99,6 +99,18 @@ stepping:                # π_step: balance, then the capture step
     friction_radius: 0.09  # m
   crossing_turn: 30.0    # degrees: a crossing step turns the torso so that the swing hip
                          # leads and the thighs pass each other (hip yaw range ±40°)
+  far_side_turn: false   # true: an ordinary step whose landing spot moves beyond the support
+                         # sole's far edge while it swings (a push forward and toward the support
+                         # side: the legs cross, but the first query's spot was not beyond) turns
+                         # the torso by crossing_turn too, with crossing_yaw's heading law.
+                         # Without it the torso yaws freely by ~45° in such a swing and the swing
+                         # hip's yaw torque saturates. Measured, left off (README, "A turn for
+                         # far-side steps"): pure LIPM 134 -> 136 of the 180 test pushes (random
+                         # set 134 -> 136), GP / kNN / cubic 156 / 156 / 146 -> 158 / 157 / 149,
+                         # full circle with 3 steps no fall 94.9 -> 96.9 %, but on-line RBF
+                         # (seeds 0/1/2) 92.3/92.6/94.3 -> 92.9/90.9/92.2 % and the 3-step
+                         # logistic margin's held-out AUC 0.929/0.918/0.919 -> 0.900/0.896/0.896
+  far_side_turn_time: 0.1  # s over which that turn is made, from the tick its spot moves across
   hop:                   # a push towards the support side (the crossing rule's) gets a hop on
     enabled: true        # the support foot instead (pushrec/controllers/hop.py; false: the
                          # crossing or tandem step). Pure LIPM, the 180 test pushes: 97 -> 133

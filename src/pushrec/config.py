@@ -197,6 +197,10 @@ class SteppingConfig:
     crossing: bool = MISSING  # a push toward the support side gets a crossing step (else tandem)
     crossing_window: float = MISSING  # s after the decision event a step may become a crossing one
     crossing_turn: float = MISSING  # degrees the torso turns during a crossing step
+    far_side_turn: bool = (
+        MISSING  # an ordinary step whose spot moves beyond the support sole turns too
+    )
+    far_side_turn_time: float = MISSING  # s over which that turn is made
     crossing_yaw: YawGainsConfig = MISSING  # heading law while a crossing step turns the torso
     crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal
     swing_cop_gain_range: list[float] = MISSING  # [min, max] of β during the swing
@@ -686,6 +690,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "controller.stepping.crossing_window",
         lambda x: _is_number(x) and x >= 0,
         "a finite number of seconds >= 0 (0: off)",
+    ),
+    (
+        "controller.stepping.far_side_turn_time",
+        lambda x: _is_number(x) and x > 0,
+        "a finite number of seconds > 0",
     ),
     *(
         (f"controller.stepping.hop.{key}", lambda x: _is_number(x) and x > 0, "a finite number > 0")

@@ -132,6 +132,34 @@ class SteppingControlSystem:
             np.array([self.yaw + turn]),
         )
 
+    def _turn_far_side(self, t: float) -> None:
+        """An ordinary step whose spot has moved beyond the support sole turns the torso too.
+
+        With ``stepping.far_side_turn``: the first tick at which the (retargeted) landing spot
+        of a swing that is not a crossing step lies beyond the support sole's far edge, the
+        heading starts to turn by ``crossing_turn`` as in :meth:`_plan_turn`, over
+        ``far_side_turn_time`` s, under the ``crossing_yaw`` law. (A push forward and toward
+        the support side: its first query's spot was short of the far edge, the later ones
+        cross it, and without the turn the torso yaws freely while the swing hip's yaw torque
+        saturates against it.)
+        """
+        st = self.cfg.stepping
+        sw = self.swing
+        assert sw is not None
+        if not st.far_side_turn or self._turn is not None or sw.crossing:
+            return
+        if not sw.beyond(sw.target_xy):
+            return
+        turn = -sw.side * sw.ahead * np.radians(st.crossing_turn)
+        self._turn = Quintic.plan(
+            t,
+            t + st.far_side_turn_time,
+            np.array([self.yaw]),
+            np.zeros(1),
+            np.zeros(1),
+            np.array([self.yaw + turn]),
+        )
+
     @property
     def touched_down(self) -> bool:
         """Whether the swing foot has landed."""
@@ -390,6 +418,7 @@ class SteppingControlSystem:
             self._ask(state, first=False, contact_time=self.swing.contact_time)
             self._late_crossing(state)
             self.swing.retarget(t, self.query.desired)
+            self._turn_far_side(t)
             gain = self._beta
             height = reachable_com_height(
                 state,
