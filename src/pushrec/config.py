@@ -197,9 +197,7 @@ class SteppingConfig:
     crossing: bool = MISSING  # a push toward the support side gets a crossing step (else tandem)
     crossing_window: float = MISSING  # s after the decision event a step may become a crossing one
     crossing_turn: float = MISSING  # degrees the torso turns during a crossing step
-    far_side_turn: bool = (
-        MISSING  # an ordinary step whose spot moves beyond the support sole turns too
-    )
+    far_side_turn: bool = MISSING  # a step whose spot moves past the support sole turns too
     far_side_turn_time: float = MISSING  # s over which that turn is made
     crossing_yaw: YawGainsConfig = MISSING  # heading law while a crossing step turns the torso
     crossing_landing: list[float] = MISSING  # m [ahead, across] of the support sole: ξ's goal

@@ -140,8 +140,8 @@ class SteppingControlSystem:
         heading starts to turn by ``crossing_turn`` as in :meth:`_plan_turn`, over
         ``far_side_turn_time`` s, under the ``crossing_yaw`` law. (A push forward and toward
         the support side: its first query's spot was short of the far edge, the later ones
-        cross it, and without the turn the torso yaws freely while the swing hip's yaw torque
-        saturates against it.)
+        cross it, and without the turn the torso yaws freely the wrong way, the swing hip
+        falls back and the thighs collide while the foot comes down.)
         """
         st = self.cfg.stepping
         sw = self.swing
