@@ -105,8 +105,9 @@ stepping:                # π_step: balance, then the capture step
                          # the torso by crossing_turn too, with crossing_yaw's heading law.
                          # Without it the torso yaws freely the wrong way (~45°, the swing hip
                          # falls back) and the thighs collide. Measured, left off (README, "A
-                         # turn for far-side steps"): pure LIPM 134 -> 136 of the 180 test pushes (random
-                         # set 134 -> 136), GP / kNN / cubic 156 / 156 / 146 -> 158 / 157 / 149,
+                         # turn for far-side steps"): pure LIPM 134 -> 136 of the 180 test
+                         # pushes (random set 134 -> 136), GP / kNN / cubic 156 / 156 / 146 ->
+                         # 158 / 157 / 149,
                          # full circle with 3 steps no fall 94.9 -> 96.9 %, but on-line RBF
                          # (seeds 0/1/2) 92.3/92.6/94.3 -> 92.9/90.9/92.2 % and the 3-step
                          # logistic margin's held-out AUC 0.929/0.918/0.919 -> 0.900/0.896/0.896
