@@ -122,14 +122,14 @@ class SteppingControlSystem:
         if not self.swing.crossing:
             self._turn = None
             return
+        self._turn = self._turn_path(t, self.swing.t_lift)
+
+    def _turn_path(self, t0: float, t1: float) -> Quintic:
+        """The heading's path from ``yaw`` by ``crossing_turn`` (swing hip forward), t0 → t1."""
+        assert self.swing is not None
         turn = -self.swing.side * self.swing.ahead * np.radians(self.cfg.stepping.crossing_turn)
-        self._turn = Quintic.plan(
-            t,
-            self.swing.t_lift,
-            np.array([self.yaw]),
-            np.zeros(1),
-            np.zeros(1),
-            np.array([self.yaw + turn]),
+        return Quintic.plan(
+            t0, t1, np.array([self.yaw]), np.zeros(1), np.zeros(1), np.array([self.yaw + turn])
         )
 
     def _turn_far_side(self, t: float) -> None:
@@ -150,15 +150,7 @@ class SteppingControlSystem:
             return
         if not sw.beyond(sw.target_xy):
             return
-        turn = -sw.side * sw.ahead * np.radians(st.crossing_turn)
-        self._turn = Quintic.plan(
-            t,
-            t + st.far_side_turn_time,
-            np.array([self.yaw]),
-            np.zeros(1),
-            np.zeros(1),
-            np.array([self.yaw + turn]),
-        )
+        self._turn = self._turn_path(t, t + st.far_side_turn_time)
 
     @property
     def touched_down(self) -> bool:
