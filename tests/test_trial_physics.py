@@ -250,6 +250,29 @@ def test_the_hop_lands_where_it_was_asked_and_predicts_a_ballistic_flight(
         assert support_y - without.lipm_capture_point[1] - nearer > 0.03
 
 
+def test_a_hop_forward_and_to_the_right_gets_a_longer_flight(
+    sim: Simulation, compose_cfg: Callable
+) -> None:
+    # 400 and 450 N at 306°: the hop must carry the support sole 0.17-0.23 m forward and
+    # 0.3 m across. In the 0.14 s flight the support hip's pitch asks for several times its
+    # torque limit, the sole scuffs along the floor and lands 5 cm out, and the robot falls;
+    # with hop.flight_time_forward (0.2 s per m forward, the default) the flight is 0.17-0.19 s
+    # and the hop lands within 1.5 cm of the desired step and stops the robot.
+    assert sim.cfg.controller.stepping.hop.flight_time_forward == pytest.approx(0.2)
+    flat = Simulation(compose_cfg("controller.stepping.hop.flight_time_forward=0"))
+    try:
+        for force in (400.0, 450.0):
+            spec = TrialSpec(push=push(force, 306.0))
+            short, longer = flat.run(spec), sim.run(spec)
+            assert short.outcome == "fell", (force, short.outcome)
+            assert np.linalg.norm(short.actual_step - short.desired_step) > 0.15
+            assert longer.outcome == "stopped" and longer.steps == 1, (force, longer.outcome)
+            assert np.linalg.norm(longer.actual_step - longer.desired_step) < 0.015
+            assert longer.desired_step[0] > 0.15  # forward of the support sole
+    finally:
+        flat.close()
+
+
 def test_the_hops_free_foot_stays_clear_of_the_floor_through_the_landing(
     sim: Simulation, compose_cfg: Callable
 ) -> None:

@@ -173,6 +173,7 @@ class HopConfig:
     push_time: float = MISSING  # s of push-off
     push_acc: float = MISSING  # m/s², upward CoM acceleration asked for in the push-off
     flight_time: float = MISSING  # s, takeoff to the end of the landing path
+    flight_time_forward: float = MISSING  # s added per m the sole travels forward (≥ 0)
     clearance: float = MISSING  # m the sole rises above the floor
     rise_fraction: float = MISSING  # of flight_time: risen
     down_fraction: float = MISSING  # of flight_time: the descent starts
@@ -704,7 +705,7 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
             lambda x: _is_number(x) and x >= 0,
             "a finite number >= 0",
         )
-        for key in ("window", "push_acc", "clearance", "depth", "free_lift")
+        for key in ("window", "push_acc", "clearance", "depth", "free_lift", "flight_time_forward")
     ),
     *(
         (

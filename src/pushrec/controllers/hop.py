@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec.backends.base import Dynamics, RobotState
+from pushrec.backends.base import Dynamics, FootState, RobotState
 from pushrec.config import ControllerConfig, HopConfig
 from pushrec.controllers.balance import dcm_cop
 from pushrec.controllers.kinematics import Kinematics
@@ -115,6 +115,8 @@ class Hop:
         self._rise: Quintic | None = None
         self._down: Quintic | None = None
         self._contact: float | None = None
+        self._contact_ft: float | None = None
+        self.flight_time = self.hop.flight_time  # s, planned; fixed at takeoff
 
     def _raised_free_leg(self, state: RobotState, lift: float) -> np.ndarray:
         """The joint posture with the free sole ``lift`` m higher relative to the torso, level.
@@ -132,7 +134,7 @@ class Hop:
     @property
     def landing_time(self) -> float:
         """The planned end of the flight path, s."""
-        return self.start + self.hop.push_time + self.hop.flight_time
+        return self.start + self.hop.push_time + self.flight_time
 
     def __call__(self, state: RobotState, dyn: Dynamics) -> np.ndarray:
         """Joint torques for this control tick."""
@@ -143,7 +145,7 @@ class Hop:
         sole = state.feet[self.support]
         if (
             self.touchdown_time is None
-            and state.time - self.takeoff >= self.hop.down_fraction * self.hop.flight_time - 1e-9
+            and state.time - self.takeoff >= self.hop.down_fraction * self.flight_time - 1e-9
             and sole.normal_force > self.cfg.swing.touchdown_force
         ):
             self.touchdown_time = state.time
@@ -162,6 +164,7 @@ class Hop:
             gravity=cfg.gravity,
         )
         self.cop = cop
+        self._update_flight_time(sole)
         ttd = self.landing_time - state.time
         if self.calculator.accepts_query(first=False, time_to_touchdown=ttd):
             flight = 0.0
@@ -199,21 +202,37 @@ class Hop:
             gravity=cfg.gravity,
         )
 
+    def _update_flight_time(self, sole: FootState) -> None:
+        """The planned flight's length for the calculator's last answer (until takeoff).
+
+        ``flight_time``, plus ``flight_time_forward`` s per metre the sole must travel forward
+        (along the heading): the support hip's pitch drives that travel, and in a short flight
+        it asks for several times its torque limit (the sole then scuffs along the floor).
+        """
+        hop = self.hop
+        travel = np.asarray(self.query.desired, dtype=float) - sole.pos[:2]
+        forward = float(travel[0] * np.cos(self.yaw) + travel[1] * np.sin(self.yaw))
+        self.flight_time = hop.flight_time + hop.flight_time_forward * max(forward, 0.0)
+
     def _plan_flight(self, state: RobotState) -> None:
         t0 = state.time
         sole = state.feet[self.support]
+        self._update_flight_time(sole)
         self.takeoff = t0
         self._xy = Quintic.plan(
-            t0, t0 + self.hop.flight_time, sole.pos[:2], sole.lin_vel[:2], np.zeros(2),
+            t0, t0 + self.flight_time, sole.pos[:2], sole.lin_vel[:2], np.zeros(2),
             self.target,
         )  # fmt: skip
-        self._rise, self._down = _height_path(self.hop, t0, float(sole.pos[2]), sole.lin_vel[2:])
+        self._rise, self._down = _height_path(
+            self.hop, t0, float(sole.pos[2]), sole.lin_vel[2:], self.flight_time
+        )
 
     @property
     def _contact_after_takeoff(self) -> float:
         """When the planned height path (from rest) reaches the floor after takeoff, s."""
-        if self._contact is None:
-            _, down = _height_path(self.hop, 0.0, 0.0, np.zeros(1))
+        if self._contact is None or self._contact_ft != self.flight_time:
+            self._contact_ft = self.flight_time
+            _, down = _height_path(self.hop, 0.0, 0.0, np.zeros(1), self.flight_time)
             ts = np.linspace(down.t0, down.t1, 201)
             heights = np.array([_values(down, t)[0][0] for t in ts])
             self._contact = float(ts[np.argmax(heights <= 0.0)])
@@ -242,14 +261,16 @@ class Hop:
         return flight_torques(dyn, flight_leg_qdd(dyn, self.support, sole_acc, qdd))
 
 
-def _height_path(hop: HopConfig, t0: float, z0: float, vz0: np.ndarray) -> tuple[Quintic, Quintic]:
+def _height_path(
+    hop: HopConfig, t0: float, z0: float, vz0: np.ndarray, flight_time: float
+) -> tuple[Quintic, Quintic]:
     """The sole's height in a flight from ``t0``: up to ``clearance``, then down below the floor."""
-    t1 = t0 + hop.flight_time
+    t1 = t0 + flight_time
     rise = Quintic.plan(
-        t0, t0 + hop.rise_fraction * hop.flight_time, np.array([z0]), vz0, np.zeros(1),
+        t0, t0 + hop.rise_fraction * flight_time, np.array([z0]), vz0, np.zeros(1),
         np.array([z0 + hop.clearance]),
     )  # fmt: skip
-    down = t0 + hop.down_fraction * hop.flight_time
+    down = t0 + hop.down_fraction * flight_time
     x, v, a = _values(rise, down)
     return rise, Quintic.plan(down, t1, np.array(x), np.array(v), np.array(a), [z0 - hop.depth])
 
