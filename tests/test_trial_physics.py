@@ -256,9 +256,9 @@ def test_a_hop_forward_and_to_the_right_gets_a_longer_flight(
     # 400 and 450 N at 306°: the hop must carry the support sole 0.17-0.23 m forward and
     # 0.3 m across. In the 0.14 s flight the support hip's pitch asks for several times its
     # torque limit, the sole scuffs along the floor and lands 5 cm out, and the robot falls;
-    # with hop.flight_time_forward (0.2 s per m forward, the default) the flight is 0.17-0.19 s
-    # and the hop lands within 1.5 cm of the desired step and stops the robot.
-    assert sim.cfg.controller.stepping.hop.flight_time_forward == pytest.approx(0.2)
+    # with hop.flight_time_forward (0.15 s per m forward, the default) the flight is 0.17 s
+    # and the hop lands within 2 cm of the desired step and stops the robot.
+    assert sim.cfg.controller.stepping.hop.flight_time_forward == pytest.approx(0.15)
     flat = Simulation(compose_cfg("controller.stepping.hop.flight_time_forward=0"))
     try:
         for force in (400.0, 450.0):
@@ -267,7 +267,7 @@ def test_a_hop_forward_and_to_the_right_gets_a_longer_flight(
             assert short.outcome == "fell", (force, short.outcome)
             assert np.linalg.norm(short.actual_step - short.desired_step) > 0.15
             assert longer.outcome == "stopped" and longer.steps == 1, (force, longer.outcome)
-            assert np.linalg.norm(longer.actual_step - longer.desired_step) < 0.015
+            assert np.linalg.norm(longer.actual_step - longer.desired_step) < 0.02
             assert longer.desired_step[0] > 0.15  # forward of the support sole
     finally:
         flat.close()

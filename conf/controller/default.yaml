@@ -137,11 +137,11 @@ stepping:                # π_step: balance, then the capture step
                          # its sideways move ends and lands where it likes (350 N at 270 deg:
                          # desired-to-actual slope 0.40 sideways, step error 9.1 cm; 0.14: 1.7
                          # cm; 0.16: 0.4 cm, but fewer capture points: README, "Where the hop lands")
-    flight_time_forward: 0.2  # s added to flight_time per m the sole travels forward (along
+    flight_time_forward: 0.15  # s added to flight_time per m the sole travels forward (along
                          # the heading), chosen at takeoff: the support hip's pitch drives that
                          # travel, and in 0.14 s it asks for up to 4x its torque limit; the sole
                          # scuffs along the floor and lands 5 cm out (400 N at 306 deg). 0: off.
-                         # Pure LIPM 134 -> 137 of the 180 test pushes, with 3 steps 156 -> 160
+                         # Pure LIPM 134 -> 139 of the 180 test pushes, with 3 steps 156 -> 159
                          # (README, "A longer hop forward")
     clearance: 0.03      # m the sole rises above the floor
     rise_fraction: 0.4   # of flight_time: risen
