@@ -301,15 +301,23 @@ def test_the_hops_free_foot_stays_clear_of_the_floor_through_the_landing(
             ("controller.stepping.hop.max_ahead=null", "controller.stepping.hop.directions=null"),
         ),
         # 315°: the LIPM point lies within hop.max_ahead, but the CoM velocity points 45° from
-        # forward toward the support side, outside hop.directions (50° on).
-        (315.0, ("controller.stepping.hop.directions=null",)),
+        # forward toward the support side, outside hop.directions (50° on). The stop-36 hop
+        # (no longer flight forward) falls there; since hop.flight_time_forward the hop stops
+        # 350 N at 315° too (README, "A longer hop forward": the direction limit measured again).
+        (
+            315.0,
+            (
+                "controller.stepping.hop.directions=null",
+                "controller.stepping.hop.flight_time_forward=0",
+            ),
+        ),
     ],
 )
 def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     sim: Simulation, compose_cfg: Callable, angle: float, limits: tuple[str, ...]
 ) -> None:
     # 350 N: the left foot crosses, ahead of the support shin, and the robot stops; without the
-    # limits that rule the hop out there (``limits`` lifts them) it hops and falls.
+    # limits that rule the hop out there (``limits`` lifts them) it hops and does not stop.
     hop = sim.cfg.controller.stepping.hop
     assert hop.max_ahead == pytest.approx(0.2) and hop.directions[0] == pytest.approx(50.0)
     r = sim.run(TrialSpec(push=push(350.0, angle), record=True))
