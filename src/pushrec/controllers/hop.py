@@ -40,6 +40,8 @@ from pushrec.controllers.wholebody import _LEG0, N_BASE, flight_torques, single_
 from pushrec.records import StepQuery
 from pushrec.step_location import StepLocationCalculator
 
+_CONTACT_SAMPLES = 201  # samples of the descent searched for the planned floor contact
+
 
 def flight_leg_qdd(dyn: Dynamics, side: str, sole_acc: np.ndarray, qdd: np.ndarray) -> np.ndarray:
     """Joint accelerations of leg ``side`` that give its sole ``sole_acc`` with no contact.
@@ -114,8 +116,7 @@ class Hop:
         self._xy: Quintic | None = None
         self._rise: Quintic | None = None
         self._down: Quintic | None = None
-        self._contact: float | None = None
-        self._contact_ft: float | None = None
+        self._contact_sample: int | None = None
         self.flight_time = self.hop.flight_time  # s, planned; fixed at takeoff
 
     def _raised_free_leg(self, state: RobotState, lift: float) -> np.ndarray:
@@ -229,14 +230,21 @@ class Hop:
 
     @property
     def _contact_after_takeoff(self) -> float:
-        """When the planned height path (from rest) reaches the floor after takeoff, s."""
-        if self._contact is None or self._contact_ft != self.flight_time:
-            self._contact_ft = self.flight_time
-            _, down = _height_path(self.hop, 0.0, 0.0, np.zeros(1), self.flight_time)
-            ts = np.linspace(down.t0, down.t1, 201)
+        """When the planned height path (from rest) reaches the floor after takeoff, s.
+
+        The path's shape scales with the flight's length, so the sample of its descent at
+        which it meets the floor is found once and read off for the planned flight.
+        """
+        hop = self.hop
+        if self._contact_sample is None:
+            _, down = _height_path(hop, 0.0, 0.0, np.zeros(1), hop.flight_time)
+            ts = np.linspace(down.t0, down.t1, _CONTACT_SAMPLES)
             heights = np.array([_values(down, t)[0][0] for t in ts])
-            self._contact = float(ts[np.argmax(heights <= 0.0)])
-        return self._contact
+            self._contact_sample = int(np.argmax(heights <= 0.0))
+        descent = np.linspace(
+            hop.down_fraction * self.flight_time, self.flight_time, _CONTACT_SAMPLES
+        )
+        return float(descent[self._contact_sample])
 
     @property
     def target(self) -> np.ndarray:
