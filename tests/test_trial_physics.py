@@ -294,23 +294,15 @@ def test_the_hops_free_foot_stays_clear_of_the_floor_through_the_landing(
 @pytest.mark.parametrize(
     ("angle", "limits"),
     [
-        # 324° (forward, a little to the right): the LIPM point lies beyond the support sole but
+        # 336° (forward, a little to the right): the LIPM point lies beyond the support sole but
         # more than hop.max_ahead ahead of it (and the CoM velocity outside hop.directions).
         (
-            324.0,
+            336.0,
             ("controller.stepping.hop.max_ahead=null", "controller.stepping.hop.directions=null"),
         ),
-        # 315°: the LIPM point lies within hop.max_ahead, but the CoM velocity points 45° from
-        # forward toward the support side, outside hop.directions (50° on). The stop-36 hop
-        # (no longer flight forward) falls there; since hop.flight_time_forward the hop stops
-        # 350 N at 315° too (README, "A longer hop forward": the direction limit measured again).
-        (
-            315.0,
-            (
-                "controller.stepping.hop.directions=null",
-                "controller.stepping.hop.flight_time_forward=0",
-            ),
-        ),
+        # 330°: the LIPM point lies within hop.max_ahead, but the CoM velocity points 30° from
+        # forward toward the support side, outside hop.directions (40° on).
+        (330.0, ("controller.stepping.hop.directions=null",)),
     ],
 )
 def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
@@ -319,7 +311,7 @@ def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     # 350 N: the left foot crosses, ahead of the support shin, and the robot stops; without the
     # limits that rule the hop out there (``limits`` lifts them) it hops and does not stop.
     hop = sim.cfg.controller.stepping.hop
-    assert hop.max_ahead == pytest.approx(0.2) and hop.directions[0] == pytest.approx(50.0)
+    assert hop.max_ahead == pytest.approx(0.3) and hop.directions[0] == pytest.approx(40.0)
     r = sim.run(TrialSpec(push=push(350.0, angle), record=True))
     assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
     assert r.outcome == "stopped"
@@ -332,17 +324,19 @@ def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     assert hopped.outcome != "stopped"
 
 
-@pytest.mark.parametrize("angle", [318.0, 321.0])
+@pytest.mark.parametrize("angle", [321.0, 324.0])
 def test_a_far_side_turn_stops_a_push_forward_toward_the_stance_side(
     sim: Simulation, compose_cfg: Callable, angle: float
 ) -> None:
-    # 300 N forward and to the right: the first query's spot is short of the support sole's
-    # far edge, so the swing is an ordinary one, but its spot then moves beyond it and the
-    # left leg crosses in front. Without a turn the torso yaws freely the wrong way (the swing
-    # hip falls back), the thighs meet while the foot comes down and it lands on its toe: the
-    # trailing foot comes down. stepping.far_side_turn turns the torso as a crossing step does.
+    # 350 N forward and to the right (300 N at 318° and 321° until the slower kick ahead of
+    # stop 39, which stops 318° without a turn): the first query's spot is short of the
+    # support sole's far edge, so the swing is an ordinary one, but its spot then moves beyond
+    # it and the left leg crosses in front. Without a turn the torso yaws freely the wrong
+    # way (the swing hip falls back), the thighs meet while the foot comes down and it lands
+    # on its toe: the trailing foot comes down. stepping.far_side_turn turns the torso as a
+    # crossing step does.
     assert not sim.cfg.controller.stepping.far_side_turn
-    spec = TrialSpec(push=push(300.0, angle))
+    spec = TrialSpec(push=push(350.0, angle))
     turning = Simulation(compose_cfg("controller.stepping.far_side_turn=true"))
     try:
         turned = turning.run(spec)
@@ -350,6 +344,26 @@ def test_a_far_side_turn_stops_a_push_forward_toward_the_stance_side(
         turning.close()
     assert sim.run(spec).outcome == "stepped"
     assert turned.outcome == "stopped", turned.outcome
+
+
+@pytest.mark.parametrize("force", [350.0, 400.0])
+def test_a_slower_kick_ahead_stops_a_push_forward_and_to_the_right(
+    sim: Simulation, compose_cfg: Callable, force: float
+) -> None:
+    # 330°: the left foot's spot is 0.4 m ahead and beyond the support sole, a tandem step that
+    # goes along x first. With the x move in 0.6 of the travel (stops 29-38) the knee
+    # straightens before the foot goes sideways (29° against 46°, 0.11 s into the swing), the
+    # leg swings round from the hip, the sole lands yawed about 65° (40°) and the trailing
+    # foot comes down. In 0.7 of it (swing.tandem_x_fraction) the robot stops.
+    assert sim.cfg.controller.swing.tandem_x_fraction == pytest.approx(0.7)
+    spec = TrialSpec(push=push(force, 330.0))
+    quick = Simulation(compose_cfg("controller.swing.tandem_x_fraction=0.6"))
+    try:
+        kicked = quick.run(spec)
+    finally:
+        quick.close()
+    r = sim.run(spec)
+    assert kicked.outcome != "stopped" and r.outcome == "stopped", (kicked.outcome, r.outcome)
 
 
 def test_550N_stepping_30cm_short_does_not_stop(sim: Simulation) -> None:

@@ -34,14 +34,16 @@ swing:
   foot_clearance: 0.03   # m between the swing and support soles
   crossing_distance: 0.17  # m ahead/behind the support sole before a tandem or crossing step
                            # goes sideways (half a foot + the shin radius + 3 cm)
-  tandem_x_fraction: 0.6   # a tandem step (ahead of or behind the support foot) moves along x
-                           # in this fraction of the travel
-  tandem_x_fraction_behind: null  # the same for a tandem step behind the support foot (null:
-                           # tandem_x_fraction). Measured, left off: 0.7 ahead and 0.5 behind lift
-                           # pure LIPM from 133 to 143 of the 180 test pushes (backward 26 -> 30,
-                           # forward 31 -> 37; the random set 130 -> 133), but not the learners
-                           # (GP / kNN / cubic 153 / 151 / 145 -> 152 / 153 / 149) nor on-line RBF
-                           # (seeds 0/1/2 91.7/92.9/93.5 -> 90.8/92.1/93.2 %)
+  tandem_x_fraction: 0.7  # a tandem step (ahead of or behind the support foot) moves along x
+                           # in this fraction of the travel. 0.6 (stops 29-38): for a spot well
+                           # ahead and beyond the support sole (a push forward and toward the
+                           # support side) the knee straightens before the sideways move, the
+                           # leg swings round from the hip (into the support thigh at 400 N and
+                           # 342 deg) and the sole lands yawed 65 deg at 350 N and 330. 0.7, pure
+                           # LIPM: 139 -> 145 of the 180 test pushes; on-line RBF (seeds 0/1/2)
+                           # 92.3/92.6/94.3 -> 94.1/93.1/94.0 % (README, "A slower kick ahead")
+  tandem_x_fraction_behind: 0.6  # the same for a tandem step behind the support foot (null:
+                           # tandem_x_fraction); 0.6 keeps the backward steps as they were
   # A crossing step (target beyond the support foot's far side) passes in front of it, high:
   crossing_duration: 0.3   # s, decision event to the end of a crossing path
   crossing_clearance: 0.1  # m, sole above the floor while it goes sideways
@@ -119,16 +121,18 @@ stepping:                # π_step: balance, then the capture step
                          # stance side")
     follow_up: true      # a follow-up step (trial.max_steps > 1) may be a hop too (false: first
                          # steps only; pure LIPM with 3 steps 154 | 150 of the 180 test pushes)
-    max_ahead: 0.2       # m: no hop where the LIPM point lies farther ahead of the support
+    max_ahead: 0.3       # m: no hop where the LIPM point lies farther ahead of the support
     max_behind: 0.2      # sole's centre, or behind it (null: no limit); the crossing step,
-                         # which lands ahead, does better there. Pure LIPM: 133 of the 180 test
-                         # pushes (no limit: 132); on-line RBF 79.9 -> 91.4 % (no limit: 77.4
-                         # -> 88.2 %)
-    directions: [50.0, 180.0]  # degrees: the CoM velocity's direction, from the heading
+                         # which lands ahead, does better there. 0.2 and [50, 180] below until
+                         # stop 39; with the slower kick ahead (swing.tandem_x_fraction 0.7)
+                         # 0.3 and [40, 180] lift the full circle with 3 steps from 96.7 to
+                         # 98.1 % without a fall and on-line RBF seed 0 from 94.1 to 96.0 %
+                         # (README, "A slower kick ahead")
+    directions: [40.0, 180.0]  # degrees: the CoM velocity's direction, from the heading
                          # toward the support side (90: straight at it), within which a push
-                         # may get a hop (null: any); forward of 50 the crossing step does
-                         # better: 350 N at 315 deg, 7 -> 48 capture points of 225; on-line RBF
-                         # (paper's stream, seeds 0/1/2) 91.4/90.8/92.6 -> 91.7/92.9/93.5 %
+                         # may get a hop (null: any); forward of 40 the crossing step does
+                         # better (the 15 x 15 grid at 324 deg, 300 / 400 / 500 N: 22 / 0 / 0
+                         # capture points with a hop, 59 / 10 / 3 crossing; stop 38)
     window: 0.05         # s after the decision event a later query may still start one
     push_time: 0.06      # s of push-off
     push_acc: 5.0        # m/s², upward CoM acceleration asked for in the push-off
