@@ -36,6 +36,8 @@ SPECS = [
     TrialSpec(push=PushSpec(200.0, 270.0, 0.05), offset=None, record=True),
     TrialSpec(push=PushSpec(0.0, 0.0, 0.05), offset=(0.0, 0.0)),
     TrialSpec(push=PushSpec(250.0, 45.0, 0.05), offset=(0.0, 0.0), record=True),
+    # Falls with up to 3 steps too (since stop 39 the others all stop there).
+    TrialSpec(push=PushSpec(550.0, 216.0, 0.05), offset=None),
 ]
 
 

@@ -155,11 +155,11 @@ def test_a_follow_up_step_from_the_left_foot_asks_the_learner_about_its_mirror_i
 def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next_steps(
     compose_cfg: Callable[..., DictConfig], three_steps: Simulation
 ) -> None:
-    # 250 N to the right (the support side), without the hop (which stops this push in one):
+    # 300 N to the right (the support side), without the hop (which stops this push in one):
     # the first step crosses in front of the support foot and the robot does not stop in three
     # steps; without crossing steps the left foot lands ahead of the support shin, and the
     # next steps (the right foot's to the right first) stop the robot.
-    push = PushSpec(force=250.0, angle_deg=288.0, duration=0.05)
+    push = PushSpec(force=300.0, angle_deg=288.0, duration=0.05)
     no_hop = ("trial.max_steps=3", "controller.stepping.hop.enabled=false")
     crossing_sim = Simulation(compose_cfg(*no_hop))
     tandem_sim = Simulation(compose_cfg(*no_hop, "controller.stepping.crossing=false"))
@@ -176,7 +176,7 @@ def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next
     right = three_steps.initial_state().feet["right"].pos
     ahead = float(tandem.actual_step[0] - right[0])
     assert ahead >= float(three_steps.cfg.controller.swing.crossing_distance) - 0.02
-    # ... and less far across than the crossing step (about 0.1 against 0.3 m here).
+    # ... and less far across than the crossing step (about 0.04 against 0.35 m here).
     assert right[1] - tandem.actual_step[1] < right[1] - crossing.actual_step[1] - 0.1
 
 
