@@ -27,6 +27,15 @@ def push(force: float, angle: float) -> PushSpec:
     return PushSpec(force=force, angle_deg=angle, duration=0.05)
 
 
+def _run_with(compose_cfg: Callable, spec: TrialSpec, *overrides: str) -> TrialResult:
+    """One trial on a Simulation of its own, built with ``overrides`` and closed after."""
+    other = Simulation(compose_cfg(*overrides))
+    try:
+        return other.run(spec)
+    finally:
+        other.close()
+
+
 def centre_out(offsets: np.ndarray) -> np.ndarray:
     """The offsets ordered by distance from zero (ties keep grid order).
 
@@ -280,11 +289,7 @@ def test_the_hops_free_foot_stays_clear_of_the_floor_through_the_landing(
     # (``hop.free_lift=0``) the body's drop into the landing brings the free sole down to the
     # floor and the trial ends ``stepped``; raised 3 cm in the flight it stays up and stops.
     spec = TrialSpec(push=push(150.0, 225.0), record=True)
-    held = Simulation(compose_cfg("controller.stepping.hop.free_lift=0.0"))
-    try:
-        low = held.run(spec)
-    finally:
-        held.close()
+    low = _run_with(compose_cfg, spec, "controller.stepping.hop.free_lift=0.0")
     r = sim.run(spec)
     assert r.timeseries is not None and "hop" in set(r.timeseries["phase"])
     assert low.outcome == "stepped" and r.outcome == "stopped", (low.outcome, r.outcome)
@@ -315,11 +320,7 @@ def test_a_push_forward_toward_the_stance_side_crosses_rather_than_hops(
     r = sim.run(TrialSpec(push=push(350.0, angle), record=True))
     assert r.timeseries is not None and "hop" not in set(r.timeseries["phase"])
     assert r.outcome == "stopped"
-    anywhere = Simulation(compose_cfg(*limits))
-    try:
-        hopped = anywhere.run(TrialSpec(push=push(350.0, angle), record=True))
-    finally:
-        anywhere.close()
+    hopped = _run_with(compose_cfg, TrialSpec(push=push(350.0, angle), record=True), *limits)
     assert hopped.timeseries is not None and "hop" in set(hopped.timeseries["phase"])
     assert hopped.outcome != "stopped"
 
@@ -337,11 +338,7 @@ def test_a_far_side_turn_stops_a_push_forward_toward_the_stance_side(
     # crossing step does.
     assert not sim.cfg.controller.stepping.far_side_turn
     spec = TrialSpec(push=push(350.0, angle))
-    turning = Simulation(compose_cfg("controller.stepping.far_side_turn=true"))
-    try:
-        turned = turning.run(spec)
-    finally:
-        turning.close()
+    turned = _run_with(compose_cfg, spec, "controller.stepping.far_side_turn=true")
     assert sim.run(spec).outcome == "stepped"
     assert turned.outcome == "stopped", turned.outcome
 
@@ -357,11 +354,7 @@ def test_a_slower_kick_ahead_stops_a_push_forward_and_to_the_right(
     # foot comes down. In 0.7 of it (swing.tandem_x_fraction) the robot stops.
     assert sim.cfg.controller.swing.tandem_x_fraction == pytest.approx(0.7)
     spec = TrialSpec(push=push(force, 330.0))
-    quick = Simulation(compose_cfg("controller.swing.tandem_x_fraction=0.6"))
-    try:
-        kicked = quick.run(spec)
-    finally:
-        quick.close()
+    kicked = _run_with(compose_cfg, spec, "controller.swing.tandem_x_fraction=0.6")
     r = sim.run(spec)
     assert kicked.outcome != "stopped" and r.outcome == "stopped", (kicked.outcome, r.outcome)
 
