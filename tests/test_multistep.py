@@ -11,7 +11,7 @@ import pytest
 from omegaconf import DictConfig, OmegaConf
 
 from pushrec.config import ConfigError, validate
-from pushrec.records import PushSpec, TrialSpec
+from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.trial import Simulation
 from tests.conftest import pushrec, summary_of
 from tests.physics_audit import PhysicsAudit
@@ -204,3 +204,46 @@ def test_a_follow_up_step_may_be_a_hop(
         assert first_only.run(TrialSpec(push=push, offset=(0.0, 0.0))).outcome != "stopped"
     finally:
         first_only.close()
+
+
+def _stance_rise(r: TrialResult) -> float:
+    """How far the trailing (right) sole rises during the stance on the left foot, m."""
+    ts = r.timeseries
+    assert ts is not None
+    on_left = [
+        i
+        for i, (p, s) in enumerate(zip(ts["phase"], ts["support"], strict=True))
+        if p == "stance" and s == "left"
+    ]
+    z = np.asarray(ts["right_sole_z"])[on_left]
+    return float(z.max() - z[0])
+
+
+@pytest.mark.slow
+def test_a_stance_that_may_still_hand_over_lifts_the_trailing_sole_by_its_own_height(
+    compose_cfg: Callable[..., DictConfig], sim: Simulation, three_steps: Simulation
+) -> None:
+    # 200 N forward stops on the first step's stance: with one step allowed that stance is the
+    # last (lift_height, 0.1 m), with three it may still hand over (next_step.lift_height).
+    trial = TrialSpec(push=PushSpec(force=200.0, angle_deg=0.0, duration=0.05), record=True)
+    key = "controller.stopping.next_step.lift_height"
+    assert three_steps.cfg.controller.stopping.next_step.lift_height is None
+    low = Simulation(compose_cfg("trial.max_steps=3", f"{key}=0.05"))
+    low_last = Simulation(compose_cfg(f"{key}=0.05"))
+    try:
+        results = {
+            "final": sim.run(trial),
+            "unset": three_steps.run(trial),
+            "low": low.run(trial),
+            "low_last": low_last.run(trial),
+        }
+    finally:
+        low.close()
+        low_last.close()
+    assert {(r.outcome, r.steps) for r in results.values()} == {("stopped", 1)}
+    rise = {k: _stance_rise(r) for k, r in results.items()}
+    # Unset, a stance that may hand over lifts as the last one does; on the last stance the
+    # option changes nothing; set, the sole rises 0.05 m less (the heights' difference).
+    assert rise["unset"] == rise["final"] == rise["low_last"]
+    last = float(sim.cfg.controller.stopping.lift_height)
+    assert rise["final"] - rise["low"] == pytest.approx(last - 0.05, abs=0.01)

@@ -195,6 +195,10 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
     # next to the new Support Foot, the robot likely would have recovered", paper §VI). Pure
     # LIPM with 3 steps: 116 | 117 of the 180 test pushes (README, "Recovery in more than one step")
     stance: single
+    lift_height: null    # m the trailing sole rises in a stance that may still hand over (not
+                         # the last one trial.max_steps allows); null: lift_height above. 0.05
+                         # lifts pure LIPM with 3 steps from 161 to 167 of 180 test pushes, but
+                         # cubic / GP / kNN from 169 each to 166 / 167 / 166 (stop 40)
     double:
       _target_: pushrec.controllers.double_stance.DoubleSupportStance
       cop_gain: 2.0      # β about the midpoint of the two sole centres

@@ -224,6 +224,8 @@ class NextStepConfig:
     margin: float = MISSING  # m: the LIPM capture point this far outside the sole's CoP range
     after: float = MISSING  # s after touchdown before the rule may fire (impact transient)
     stance: str = MISSING  # the stance after a follow-up step: single | double
+    lift_height: float | None = None  # m the trailing sole rises in a stance that may still
+    # hand over (not the last one allowed); None: stopping.lift_height
     double: DoubleStanceConfig = field(default_factory=DoubleStanceConfig)
 
 

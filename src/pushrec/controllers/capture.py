@@ -138,5 +138,6 @@ class CaptureStep:
                 support=self.stepping.lands_on,
                 state=state,
                 yaw=self.stepping.heading,
+                final=self.final_stance,
             )
         return self.stopping(state, dyn)

@@ -205,6 +205,8 @@ class DoubleSupportStance:
         support: side of the foot that has just landed.
         state: the state at touchdown.
         yaw: heading the torso keeps, rad.
+        final: whether this is the last stance the trial allows (the same signature as the
+            single stance's; both feet stay down either way).
     """
 
     def __init__(
@@ -215,7 +217,9 @@ class DoubleSupportStance:
         support: str,
         state: RobotState,
         yaw: float = 0.0,
+        final: bool = True,
     ) -> None:
+        del final  # no trailing foot to lift
         self.cfg, self.kin = cfg, kin
         self.support = support
         self.trailing = "left" if support == "right" else "right"

@@ -53,6 +53,8 @@ class StoppingControlSystem:
         support: side of the new support foot.
         state: the state at touchdown.
         yaw: heading the torso and feet keep, rad.
+        final: whether this is the last stance the trial allows (``trial.max_steps``); one that
+            may still hand over lifts the trailing sole by ``next_step.lift_height`` instead.
     """
 
     def __init__(
@@ -63,6 +65,7 @@ class StoppingControlSystem:
         support: str,
         state: RobotState,
         yaw: float = 0.0,
+        final: bool = True,
     ) -> None:
         self.cfg = cfg
         self.kin = kin
@@ -76,7 +79,8 @@ class StoppingControlSystem:
         self._leg = slice(self._idx[0], self._idx[-1] + 1)  # the trailing leg's joints, in order
         assert list(range(12))[self._leg] == self._idx
         q0 = state.q[self._idx].copy()
-        goal = self._lifted_pose(state, sp.lift_height)
+        lift = sp.next_step.lift_height
+        goal = self._lifted_pose(state, sp.lift_height if final or lift is None else lift)
         lo, hi = kin.joint_ranges[self._idx].T
         goal = np.clip(goal, lo + sp.joint_limit_margin, hi - sp.joint_limit_margin)
         self._path = Quintic.plan(
