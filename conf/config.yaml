@@ -49,9 +49,10 @@ step:                    # Desired Step Location Calculator
   predict: touchdown     # none | touchdown
   freeze: 0.1            # s before the planned touchdown, no more queries
   offset: null           # [dx, dy] m: a fixed offset instead of the learner
-  follow_up: lipm        # trial.max_steps > 1, the steps after the first: learner (the same
-                         # offset source, mirrored for the left foot) | lipm (zero offset: with
-                         # the cubic fit and three steps 108 of 180 test pushes stop, against 97)
+  follow_up: learner     # trial.max_steps > 1, the steps after the first: learner (the same
+                         # offset source, mirrored for the left foot) | lipm (zero offset). Three
+                         # steps, cubic / GP / kNN: 169 / 169 / 169 of 180 test pushes against
+                         # 167 / 167 / 166 at the LIPM point (stop 40)
 
 cache:                   # the results store shared by all runs (finished trials are re-used)
   enabled: true
