@@ -60,7 +60,7 @@ swing:
                          # choice is made at the decision event. Off (= duration) by default:
                          # 0.2 s lifts pure LIPM from 83 to 92 of the 180 test pushes (a random
                          # 180: 86 -> 97), but 150 N at -45 deg loses its capture points on the
-                         # 5 x 5 grid (README, "Results on this robot")
+                         # 5 x 5 grid (docs/history.md)
   short_travel: 0.1      # m the swing foot travels
   long_travel: 0.5       # m
 
@@ -75,7 +75,7 @@ stepping:                # π_step: balance, then the capture step
   track_step: true       # during an ordinary step's swing the support CoP sends ξ at
                          # touchdown onto the desired step (a 2-D DCM solve, clamped to the
                          # sole); the query still predicts the LIPM point with the β law above.
-                         # false: the β law steers the swing too (README, "Results")
+                         # false: the β law steers the swing too (README, "Capture before attitude")
   task_scaling: false    # true: the swing foot's task is scaled down where it would drive a
                          # joint torque past its limit (the torques the support wrench needs
                          # come first); false: the actuators clip what the solve asks for, and
@@ -91,7 +91,7 @@ stepping:                # π_step: balance, then the capture step
   crossing_window: 0.0   # s after the decision event a later query may still turn an ordinary
                          # step into a crossing one (its LIPM point now beyond the support sole);
                          # 0: off. 0.05 lifts the oracle's right sector from 21 to 24 of 45 but
-                         # the learned from 123 to 113 of 180 (GP; README, "Results")
+                         # the learned from 123 to 113 of 180 (GP; README, "Capture before attitude")
   crossing_landing: [0.12, 0.17]  # m ahead of and across the support sole: during a crossing
                          # step the support CoP steers ξ here, where the legs can cross
   crossing_yaw:          # heading law during a crossing step (it must turn the torso): the
