@@ -247,3 +247,46 @@ def test_a_stance_that_may_still_hand_over_lifts_the_trailing_sole_by_its_own_he
     assert rise["unset"] == rise["final"] == rise["low_last"]
     last = float(sim.cfg.controller.stopping.lift_height)
     assert rise["final"] - rise["low"] == pytest.approx(last - 0.05, abs=0.01)
+
+
+def _stance_rise_at(r: TrialResult, after: float) -> float:
+    """How far the trailing (right) sole has risen ``after`` s into the stance on the left foot."""
+    ts = r.timeseries
+    assert ts is not None
+    on_left = [
+        i
+        for i, (p, s) in enumerate(zip(ts["phase"], ts["support"], strict=True))
+        if p == "stance" and s == "left"
+    ]
+    z, t = np.asarray(ts["right_sole_z"])[on_left], np.asarray(ts["time"])[on_left]
+    return float(np.interp(t[0] + after, t, z) - z[0])
+
+
+@pytest.mark.slow
+def test_a_stance_that_may_still_hand_over_lifts_the_trailing_leg_in_its_own_time(
+    compose_cfg: Callable[..., DictConfig], sim: Simulation, three_steps: Simulation
+) -> None:
+    # As above, with next_step.lift_time: the last stance keeps lift_time (0.25 s).
+    trial = TrialSpec(push=PushSpec(force=200.0, angle_deg=0.0, duration=0.05), record=True)
+    key = "controller.stopping.next_step.lift_time"
+    assert three_steps.cfg.controller.stopping.next_step.lift_time is None
+    slow = Simulation(compose_cfg("trial.max_steps=3", f"{key}=0.5"))
+    slow_last = Simulation(compose_cfg(f"{key}=0.5"))
+    try:
+        results = {
+            "final": sim.run(trial),
+            "unset": three_steps.run(trial),
+            "slow": slow.run(trial),
+            "slow_last": slow_last.run(trial),
+        }
+    finally:
+        slow.close()
+        slow_last.close()
+    assert {(r.outcome, r.steps) for r in results.values()} == {("stopped", 1)}
+    lift_time = float(sim.cfg.controller.stopping.lift_time)
+    at_end = {k: _stance_rise_at(r, lift_time) for k, r in results.items()}
+    assert at_end["unset"] == at_end["final"] == at_end["slow_last"]
+    # At the last stance's lift time its sole is up; the slow lift is about half way (a quintic
+    # at half its time), and up at its own 0.5 s.
+    assert at_end["slow"] < 0.6 * at_end["final"]
+    assert _stance_rise_at(results["slow"], 0.5) > 0.9 * at_end["final"]

@@ -199,6 +199,9 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
                          # the last one trial.max_steps allows); null: lift_height above. 0.05
                          # lifts pure LIPM with 3 steps from 161 to 167 of 180 test pushes, but
                          # cubic / GP / kNN from 169 each to 166 / 167 / 166 (stop 40)
+    lift_time: null      # s to lift the trailing leg in such a stance; null: lift_time above.
+                         # 0.35 / 0.5: on-line full circle, 3 steps, no fall after learning
+                         # 98.4 / 97.9 and 97.9 / 97.2 % (seeds 0 / 1) against 97.6 / 98.0 (stop 41)
     double:
       _target_: pushrec.controllers.double_stance.DoubleSupportStance
       cop_gain: 2.0      # β about the midpoint of the two sole centres

@@ -226,6 +226,8 @@ class NextStepConfig:
     stance: str = MISSING  # the stance after a follow-up step: single | double
     lift_height: float | None = None  # m the trailing sole rises in a stance that may still
     # hand over (not the last one allowed); None: stopping.lift_height
+    lift_time: float | None = None  # s to lift the trailing leg in such a stance; None:
+    # stopping.lift_time
     double: DoubleStanceConfig = field(default_factory=DoubleStanceConfig)
 
 

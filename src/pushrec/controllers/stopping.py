@@ -79,13 +79,13 @@ class StoppingControlSystem:
         self._leg = slice(self._idx[0], self._idx[-1] + 1)  # the trailing leg's joints, in order
         assert list(range(12))[self._leg] == self._idx
         q0 = state.q[self._idx].copy()
-        lift = sp.next_step.lift_height
-        goal = self._lifted_pose(state, sp.lift_height if final or lift is None else lift)
+        nxt = sp.next_step
+        height = sp.lift_height if final or nxt.lift_height is None else nxt.lift_height
+        lift_time = sp.lift_time if final or nxt.lift_time is None else nxt.lift_time
+        goal = self._lifted_pose(state, height)
         lo, hi = kin.joint_ranges[self._idx].T
         goal = np.clip(goal, lo + sp.joint_limit_margin, hi - sp.joint_limit_margin)
-        self._path = Quintic.plan(
-            self.t0, self.t0 + sp.lift_time, q0, np.zeros(6), np.zeros(6), goal
-        )
+        self._path = Quintic.plan(self.t0, self.t0 + lift_time, q0, np.zeros(6), np.zeros(6), goal)
         self.cop = np.zeros(2)
         self._brace = BraceRule(sp.brace_after, state.q)
         self._path_values = np.empty((3, 6))  # the lift path now (a buffer)
