@@ -54,7 +54,8 @@ class StoppingControlSystem:
         state: the state at touchdown.
         yaw: heading the torso and feet keep, rad.
         final: whether this is the last stance the trial allows (``trial.max_steps``); one that
-            may still hand over lifts the trailing sole by ``next_step.lift_height`` instead.
+            may still hand over lifts the trailing sole by ``next_step.lift_height`` in
+            ``next_step.lift_time`` instead (each where set).
     """
 
     def __init__(
