@@ -206,8 +206,8 @@ def test_a_follow_up_step_may_be_a_hop(
         first_only.close()
 
 
-def _stance_rise(r: TrialResult) -> float:
-    """How far the trailing (right) sole rises during the stance on the left foot, m."""
+def _trailing_sole_on_left(r: TrialResult) -> tuple[np.ndarray, np.ndarray]:
+    """Times and heights of the trailing (right) sole during the stance on the left foot."""
     ts = r.timeseries
     assert ts is not None
     on_left = [
@@ -215,51 +215,65 @@ def _stance_rise(r: TrialResult) -> float:
         for i, (p, s) in enumerate(zip(ts["phase"], ts["support"], strict=True))
         if p == "stance" and s == "left"
     ]
-    z = np.asarray(ts["right_sole_z"])[on_left]
+    return np.asarray(ts["time"])[on_left], np.asarray(ts["right_sole_z"])[on_left]
+
+
+def _stance_rise(r: TrialResult) -> float:
+    """How far the trailing (right) sole rises during the stance on the left foot, m."""
+    _, z = _trailing_sole_on_left(r)
     return float(z.max() - z[0])
+
+
+def _stance_rise_at(r: TrialResult, after: float) -> float:
+    """How far the trailing (right) sole has risen ``after`` s into the stance on the left foot."""
+    t, z = _trailing_sole_on_left(r)
+    return float(np.interp(t[0] + after, t, z) - z[0])
+
+
+def _a_stance_option_on_200n_forward(
+    compose_cfg: Callable[..., DictConfig],
+    sim: Simulation,
+    three_steps: Simulation,
+    key: str,
+    value: float,
+) -> dict[str, TrialResult]:
+    """200 N forward, which stops on the first step's stance, with a ``next_step`` option.
+
+    With one step allowed that stance is the last; with three it may still hand over. Keys:
+    ``final`` (one step), ``unset`` (three steps), ``set`` (three steps, ``key=value``) and
+    ``set_last`` (one step, ``key=value``).
+    """
+    assert OmegaConf.select(three_steps.cfg, key) is None
+    trial = TrialSpec(push=PushSpec(force=200.0, angle_deg=0.0, duration=0.05), record=True)
+    with_option = Simulation(compose_cfg("trial.max_steps=3", f"{key}={value}"))
+    with_option_last = Simulation(compose_cfg(f"{key}={value}"))
+    try:
+        results = {
+            "final": sim.run(trial),
+            "unset": three_steps.run(trial),
+            "set": with_option.run(trial),
+            "set_last": with_option_last.run(trial),
+        }
+    finally:
+        with_option.close()
+        with_option_last.close()
+    assert {(r.outcome, r.steps) for r in results.values()} == {("stopped", 1)}
+    return results
 
 
 @pytest.mark.slow
 def test_a_stance_that_may_still_hand_over_lifts_the_trailing_sole_by_its_own_height(
     compose_cfg: Callable[..., DictConfig], sim: Simulation, three_steps: Simulation
 ) -> None:
-    # 200 N forward stops on the first step's stance: with one step allowed that stance is the
-    # last (lift_height, 0.1 m), with three it may still hand over (next_step.lift_height).
-    trial = TrialSpec(push=PushSpec(force=200.0, angle_deg=0.0, duration=0.05), record=True)
+    # The last stance lifts by lift_height (0.1 m); one that may hand over by next_step's.
     key = "controller.stopping.next_step.lift_height"
-    assert three_steps.cfg.controller.stopping.next_step.lift_height is None
-    low = Simulation(compose_cfg("trial.max_steps=3", f"{key}=0.05"))
-    low_last = Simulation(compose_cfg(f"{key}=0.05"))
-    try:
-        results = {
-            "final": sim.run(trial),
-            "unset": three_steps.run(trial),
-            "low": low.run(trial),
-            "low_last": low_last.run(trial),
-        }
-    finally:
-        low.close()
-        low_last.close()
-    assert {(r.outcome, r.steps) for r in results.values()} == {("stopped", 1)}
+    results = _a_stance_option_on_200n_forward(compose_cfg, sim, three_steps, key, 0.05)
     rise = {k: _stance_rise(r) for k, r in results.items()}
     # Unset, a stance that may hand over lifts as the last one does; on the last stance the
     # option changes nothing; set, the sole rises 0.05 m less (the heights' difference).
-    assert rise["unset"] == rise["final"] == rise["low_last"]
+    assert rise["unset"] == rise["final"] == rise["set_last"]
     last = float(sim.cfg.controller.stopping.lift_height)
-    assert rise["final"] - rise["low"] == pytest.approx(last - 0.05, abs=0.01)
-
-
-def _stance_rise_at(r: TrialResult, after: float) -> float:
-    """How far the trailing (right) sole has risen ``after`` s into the stance on the left foot."""
-    ts = r.timeseries
-    assert ts is not None
-    on_left = [
-        i
-        for i, (p, s) in enumerate(zip(ts["phase"], ts["support"], strict=True))
-        if p == "stance" and s == "left"
-    ]
-    z, t = np.asarray(ts["right_sole_z"])[on_left], np.asarray(ts["time"])[on_left]
-    return float(np.interp(t[0] + after, t, z) - z[0])
+    assert rise["final"] - rise["set"] == pytest.approx(last - 0.05, abs=0.01)
 
 
 @pytest.mark.slow
@@ -267,26 +281,12 @@ def test_a_stance_that_may_still_hand_over_lifts_the_trailing_leg_in_its_own_tim
     compose_cfg: Callable[..., DictConfig], sim: Simulation, three_steps: Simulation
 ) -> None:
     # As above, with next_step.lift_time: the last stance keeps lift_time (0.25 s).
-    trial = TrialSpec(push=PushSpec(force=200.0, angle_deg=0.0, duration=0.05), record=True)
     key = "controller.stopping.next_step.lift_time"
-    assert three_steps.cfg.controller.stopping.next_step.lift_time is None
-    slow = Simulation(compose_cfg("trial.max_steps=3", f"{key}=0.5"))
-    slow_last = Simulation(compose_cfg(f"{key}=0.5"))
-    try:
-        results = {
-            "final": sim.run(trial),
-            "unset": three_steps.run(trial),
-            "slow": slow.run(trial),
-            "slow_last": slow_last.run(trial),
-        }
-    finally:
-        slow.close()
-        slow_last.close()
-    assert {(r.outcome, r.steps) for r in results.values()} == {("stopped", 1)}
+    results = _a_stance_option_on_200n_forward(compose_cfg, sim, three_steps, key, 0.5)
     lift_time = float(sim.cfg.controller.stopping.lift_time)
     at_end = {k: _stance_rise_at(r, lift_time) for k, r in results.items()}
-    assert at_end["unset"] == at_end["final"] == at_end["slow_last"]
+    assert at_end["unset"] == at_end["final"] == at_end["set_last"]
     # At the last stance's lift time its sole is up; the slow lift is about half way (a quintic
     # at half its time), and up at its own 0.5 s.
-    assert at_end["slow"] < 0.6 * at_end["final"]
-    assert _stance_rise_at(results["slow"], 0.5) > 0.9 * at_end["final"]
+    assert at_end["set"] < 0.6 * at_end["final"]
+    assert _stance_rise_at(results["set"], 0.5) > 0.9 * at_end["final"]
