@@ -118,6 +118,36 @@ def test_learning_targets_of_a_region_with_steps_out_of_reach() -> None:
         ev.capture_target(offsets, results, "middle", 0.02)
 
 
+def test_a_push_with_no_capture_region_falls_back_to_its_least_error_reached_step() -> None:
+    """``fallback=least_error``: no trial stopped, so the target is the reached step that stood
+    with the least stopping error; not a fall, not a step that landed out of reach."""
+    offsets = np.array([[x, 0.0] for x in (-0.1, 0.0, 0.1, 0.2)])
+    cases = [
+        ("stepped", 0.0, 0.30),
+        ("fell", 0.0, 0.01),
+        ("stepped", 0.0, 0.05),
+        ("stepped", 0.1, 0.02),
+    ]
+    results = []
+    for (dx, dy), (outcome, short, energy) in zip(offsets, cases, strict=True):
+        r = _res(outcome, (dx, dy), (dx - short, dy))
+        r.stopping_error = energy
+        results.append(r)
+    for rule in ev.TARGET_RULES:
+        assert ev.capture_target(offsets, results, rule, 0.02) is None  # default: none
+        assert ev.capture_target(offsets, results, rule, 0.02, "none") is None
+        target = ev.capture_target(offsets, results, rule, 0.02, "least_error")
+        assert target is not None and np.allclose(target, [0.1, 0.0])
+    # A push that has a capture region keeps its rule's target.
+    results[0].outcome = "stopped"
+    assert np.allclose(
+        ev.capture_target(offsets, results, "reachable", 0.02, "least_error"), [-0.1, 0]
+    )
+    assert ev.capture_target(offsets, [results[1]] * 4, "reachable", 0.02, "least_error") is None
+    with pytest.raises(ValueError, match="expected one of none, least_error"):
+        ev.capture_target(offsets, results, "reachable", 0.02, "nearest")
+
+
 def _xi_at_touchdown(sim: Simulation, spec: TrialSpec) -> tuple[TrialResult, np.ndarray]:
     """The trial, and the LIPM capture point relative to the swing sole when it touched down."""
     seen: list[np.ndarray] = []
@@ -181,6 +211,7 @@ def test_a_weak_push_toward_the_support_side_gets_a_late_crossing_step(
     [
         ("push.target.rule", "middle", "push.target.rule='middle': expected 'centroid'"),
         ("push.target.tolerance", -0.01, "push.target.tolerance=-0.01: expected a finite"),
+        ("push.target.fallback", "nearest", "push.target.fallback='nearest': expected 'none'"),
         ("controller.stepping.crossing_window", -1.0, "crossing_window=-1.0: expected"),
         ("controller.stepping.far_side_turn_time", 0.0, "far_side_turn_time=0.0: expected"),
         ("controller.stopping.cmp.max_offset", -0.05, "cmp.max_offset=-0.05: expected"),

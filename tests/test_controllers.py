@@ -59,7 +59,10 @@ def test_quintic_meets_its_boundary_conditions() -> None:
 
 
 def _swing(
-    target: tuple[float, float], crossing: bool = False, behind: float | None = None
+    target: tuple[float, float],
+    crossing: bool = False,
+    behind: float | None = None,
+    reach_behind: float | None = None,
 ) -> SwingTrajectory:
     return SwingTrajectory(
         t0=0.0,
@@ -82,6 +85,7 @@ def _swing(
         side=1.0,  # the left foot, beside the right support foot
         crossing=crossing,
         tandem_x_fraction_behind=behind,
+        max_step_behind=reach_behind,
     )
 
 
@@ -121,6 +125,24 @@ def test_compiled_sampling_is_numpys_linspace_and_positions() -> None:
         want = float(ts[np.argmax(clear)]) if clear.any() else float(ts[-1])
         got = _first_clear(rows[0], float(t0[0]), float(t1[0]), start, stop, num, 0.01, 0.05)
         assert got == want
+
+
+def test_the_reach_behind_the_support_sole_is_a_half_ellipse() -> None:
+    """``max_step_behind``: straight back the step is pulled in to it, across and ahead the
+    reach stays ``max_step``; unset, the reach is the half-circle it always was."""
+    circle, ellipse = _swing((0.1, 0.2)), _swing((0.1, 0.2), reach_behind=0.45)
+    for target, want in [
+        ((-0.6, 0.0), (-0.45, 0.0)),  # straight back: the semi-axis
+        ((0.6, 0.3), None),  # ahead: max_step, as without it
+        ((0.0, 0.8), None),  # across: max_step
+        ((-0.2, 0.3), None),  # behind but inside the ellipse: where asked
+    ]:
+        got = ellipse.reachable(np.array(target))
+        assert np.allclose(got, circle.reachable(np.array(target)) if want is None else want)
+    back = ellipse.reachable(np.array([-0.5, 0.5]))  # behind and across: on the ellipse
+    assert back[0] > -0.5 and abs((back[0] / 0.45) ** 2 + (back[1] / 0.65) ** 2 - 1.0) < 1e-9
+    assert np.allclose(back / np.linalg.norm(back), [-(0.5**0.5), 0.5**0.5])  # same direction
+    assert np.allclose(circle.reachable(np.array([-0.6, 0.0])), [-0.6, 0.0])  # 0.6 < 0.65
 
 
 def test_swing_ends_on_target_below_the_floor_and_lands_before_the_end() -> None:

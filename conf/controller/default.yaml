@@ -51,6 +51,9 @@ swing:
   crossing_over_fraction: 0.7   # of crossing_duration: across; then down onto the target
   retarget_tolerance: 0.002  # m, smaller target changes do not re-plan the path
   max_step: 0.55         # m, farthest landing spot from the support sole (a straight leg beyond)
+  max_step_behind: null  # m, the same straight behind it (the hip extends to 40 deg, flexes to
+                         # 110): behind the sole the reach is a half-ellipse with this semi-axis
+                         # along x and max_step across. null: max_step (a half-circle)
   duration: 0.23         # s, decision event to the end of the swing path, for a step whose foot
                          # travels long_travel or more (a crossing step: crossing_duration).
                          # Pure LIPM, one fixed time for every step: 0.25 s 58 of the 180 test

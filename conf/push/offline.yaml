@@ -20,6 +20,8 @@ target:                  # a training push's learning target: centroid (the pape
   rule: reachable        # offsets that stopped) | reachable (of those whose foot landed within
   tolerance: 0.02        # tolerance m of the desired step) | deepest (the reached one farthest
                          # from the offsets that failed)
+  fallback: none         # a push the rule gives no target: none (it teaches nothing) |
+                         # least_error (the reached step that stood with the least Eq. 1 error)
 test:
   forces: {min: 150.0, max: 550.0, count: 9}
   directions: 20

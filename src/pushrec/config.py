@@ -147,6 +147,7 @@ class SwingConfig:
     crossing_over_fraction: float = MISSING  # of crossing_duration: across, starts down
     retarget_tolerance: float = MISSING  # m, smaller target changes do not re-plan the path
     max_step: float = MISSING  # m, farthest landing spot from the support sole centre
+    max_step_behind: float | None = MISSING  # m, the same straight behind it (None: max_step)
 
 
 @dataclass
@@ -321,6 +322,7 @@ class TargetConfig:
 
     rule: str = MISSING  # centroid (paper §IV-B) | reachable | deepest (evaluation.capture_target)
     tolerance: float = MISSING  # m: a touchdown this near the desired step counts as reached
+    fallback: str = MISSING  # none | least_error: a push with no target by the rule (evaluation)
 
 
 @dataclass
@@ -679,6 +681,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "null (tandem_x_fraction) or a fraction of the travel time in (0, 1]",
     ),
     (
+        "controller.swing.max_step_behind",
+        lambda x: x is None or (_is_number(x) and x > 0),
+        "null (max_step) or a finite number of metres > 0",
+    ),
+    (
         "controller.stopping.next_step.stance",
         lambda x: x in ("single", "double"),
         "'single' (the trailing foot lifted, as after the first step) or 'double' (both feet down)",
@@ -689,6 +696,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "'centroid' (the paper's), 'reachable' or 'deepest' (evaluation.capture_target)",
     ),
     ("push.target.tolerance", lambda x: _is_number(x) and x >= 0, "a finite number of metres >= 0"),
+    (
+        "push.target.fallback",
+        lambda x: x in ("none", "least_error"),
+        "'none' (a push with no capture region teaches nothing) or 'least_error'",
+    ),
     (
         "controller.stepping.crossing_window",
         lambda x: _is_number(x) and x >= 0,

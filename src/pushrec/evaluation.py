@@ -113,10 +113,35 @@ def capture_centroid(offsets: np.ndarray, results: Sequence[TrialResult]) -> np.
 
 
 TARGET_RULES = ("centroid", "reachable", "deepest")
+TARGET_FALLBACKS = ("none", "least_error")
+
+
+def least_error_step(
+    offsets: np.ndarray, results: Sequence[TrialResult], tolerance: float
+) -> np.ndarray | None:
+    """The offset of the reached step that stayed up with the least stopping error, or None.
+
+    For a push with no capture region: of the trials that ended ``stepped`` (the robot stood
+    but did not reach a Stopped State) with the foot within ``tolerance`` m of the desired
+    step, the one whose stopping stance came nearest to stopping (least Eq. 1 error).
+    """
+    errors = step_errors(results)
+    best, best_e = None, np.inf
+    for i, (r, e) in enumerate(zip(results, errors, strict=True)):
+        if r.outcome != "stepped" or not bool(e <= tolerance):
+            continue
+        err = abs(float(r.stopping_error))
+        if np.isfinite(err) and err < best_e:
+            best, best_e = i, err
+    return None if best is None else offsets[best].copy()
 
 
 def capture_target(
-    offsets: np.ndarray, results: Sequence[TrialResult], rule: str, tolerance: float
+    offsets: np.ndarray,
+    results: Sequence[TrialResult],
+    rule: str,
+    tolerance: float,
+    fallback: str = "none",
 ) -> np.ndarray | None:
     """The learning target of one push's capture region (an offset, m), or None if it has none.
 
@@ -126,9 +151,25 @@ def capture_target(
     ``deepest``: of those, the offset farthest from every other offset of the grid (a trial
     that did not stop, or landed more than ``tolerance`` away), the nearest to their centroid
     among equals: the target a small error of the learner keeps inside the region.
+
+    ``fallback`` for a push whose rule finds nothing: ``none`` (no target: the push teaches
+    nothing) or ``least_error`` (:func:`least_error_step`: the best step short of stopping).
     """
     if rule not in TARGET_RULES:
         raise ValueError(f"capture target rule {rule!r}: expected one of {', '.join(TARGET_RULES)}")
+    if fallback not in TARGET_FALLBACKS:
+        raise ValueError(
+            f"capture target fallback {fallback!r}: expected one of {', '.join(TARGET_FALLBACKS)}"
+        )
+    target = _region_target(offsets, results, rule, tolerance)
+    if target is None and fallback == "least_error":
+        return least_error_step(offsets, results, tolerance)
+    return target
+
+
+def _region_target(
+    offsets: np.ndarray, results: Sequence[TrialResult], rule: str, tolerance: float
+) -> np.ndarray | None:
     if rule == "centroid":
         return capture_centroid(offsets, results)
     errors = step_errors(results)

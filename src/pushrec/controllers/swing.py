@@ -322,6 +322,7 @@ class SwingTrajectory:
         side: float,
         crossing: bool = False,
         tandem_x_fraction_behind: float | None = None,
+        max_step_behind: float | None = None,
     ) -> None:
         self.t0 = t0
         self.keep_centre, self.keep_half = (np.asarray(k, dtype=float) for k in keep_out)
@@ -334,6 +335,7 @@ class SwingTrajectory:
         )
         self.retarget_tolerance = retarget_tolerance
         self.max_step = max_step
+        self.max_step_behind = max_step if max_step_behind is None else max_step_behind
         # Which side of the support foot the swing foot belongs on: the left foot's is the
         # left, +1, even when a follow-up step starts with the feet in line or crossed.
         self._side = side
@@ -414,6 +416,7 @@ class SwingTrajectory:
             crossing_over_fraction=sw.crossing_over_fraction,
             retarget_tolerance=sw.retarget_tolerance,
             max_step=sw.max_step,
+            max_step_behind=sw.max_step_behind,
             side=side,
             crossing=crossing,
         )
@@ -437,8 +440,11 @@ class SwingTrajectory:
         """The nearest landing spot to ``target_xy`` that is not forbidden (world, no yaw).
 
         Targets farther than ``max_step`` from the support sole are pulled in to that distance
-        (beyond it the swing leg would be straight: out of reach and singular). A crossing step
-        lands beyond the support sole's far edge. (Plain floats: this runs every swing tick.)
+        (beyond it the swing leg would be straight: out of reach and singular); behind the
+        support sole the reach is the half-ellipse of semi-axes ``max_step_behind`` (along x)
+        and ``max_step`` (across), since the hip extends less far than it flexes. A crossing
+        step lands beyond the support sole's far edge. (Plain floats: this runs every swing
+        tick.)
         """
         (kx, ky), (hx, hy) = self._centre, self._half
         tx, ty = float(target_xy[0]), float(target_xy[1])
@@ -448,6 +454,11 @@ class SwingTrajectory:
             k = self.max_step / dist
             rx, ry = rx * k, ry * k
             tx, ty = kx + rx, ky + ry
+        if rx < 0.0 and self.max_step_behind < self.max_step:
+            scale = float(np.hypot(rx / self.max_step_behind, ry / self.max_step))
+            if scale > 1.0:
+                rx, ry = rx / scale, ry / scale
+                tx, ty = kx + rx, ky + ry
         if self.crossing:
             far = -self._side * hy
             if self._side * ry > self._side * far:

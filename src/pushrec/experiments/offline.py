@@ -122,7 +122,9 @@ def train(
     per_push = []
     for i, p in enumerate(pushes):
         block = grid.results[i * n : (i + 1) * n]
-        target = ev.capture_target(offsets, block, proto.target.rule, proto.target.tolerance)
+        target = ev.capture_target(
+            offsets, block, proto.target.rule, proto.target.tolerance, proto.target.fallback
+        )
         decision = nominal.results[i].decision
         per_push.append((p, block, target, nominal.results[i]))
         if target is not None and decision is not None:
