@@ -66,6 +66,12 @@ def test_a_push_one_step_cannot_stop_is_stopped_by_a_second_step_with_the_other_
     supports = [s for i, s in enumerate(ts["support"]) if i == 0 or s != ts["support"][i - 1]]
     assert supports == ["right", "left", "right"]
     assert ts["right_force"][-1] > 0.0 and ts["left_force"][-1] == 0.0
+    # The hand-over's CoM velocity is the first tick of the second swing's (the on-line rule
+    # learn_from=first_step reads it); a one-step trial has none.
+    second = list(ts["phase"]).index("swing", int(np.argmax(ts["phase"] == "stance")))
+    want = [ts["com_vel_x"][second], ts["com_vel_y"][second]]
+    np.testing.assert_array_equal(many.handover_com_vel[:2], want)
+    assert np.all(np.isnan(one.handover_com_vel))
     # Honest physics over all three phases: the push is the only external force and every
     # torque stays within its limit.
     assert audit.outside == 0

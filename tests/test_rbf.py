@@ -161,6 +161,27 @@ def test_a_bad_anti_windup_names_the_key(bad: object) -> None:
         memory(networks=1, count=3, anti_windup=bad)
 
 
+def test_learn_from_first_step_counts_a_hand_over_as_the_first_steps_failure() -> None:
+    """``learn_from=first_step``: a first stance that handed over to a follow-up step failed,
+    ended ``stopped`` or not, with the hand-over velocity; ``outcome`` (the default) keeps
+    the trial's outcome and final velocity; a one-step trial is the same under both."""
+    two = result("stopped")
+    two.handover_com_vel = np.array([0.2, 0.4, 0.0])
+    assert correction(two, 0.6) is None  # stopped after 2 steps: no update by its outcome
+    np.testing.assert_allclose(correction(two, 0.6, learn_from="first_step"), [0.024, 0.048])
+    fell = result("fell")
+    fell.handover_com_vel = two.handover_com_vel
+    np.testing.assert_allclose(correction(fell, 0.6), [0.12, -0.06])  # the final velocity
+    np.testing.assert_allclose(correction(fell, 0.6, learn_from="first_step"), [0.024, 0.048])
+    for one in (result("stopped"), result("stepped"), result("fell")):  # no hand-over
+        a, b = correction(one, 0.6), correction(one, 0.6, learn_from="first_step")
+        assert (a is None and b is None) or np.array_equal(a, b)
+    m = memory(learn_from="first_step")
+    assert m.update(two) is not None and m.updates == 1
+    with pytest.raises(ConfigError, match=r"learner\.learn_from='last'.*expected one of outcome"):
+        memory(networks=1, count=3, learn_from="last")
+
+
 def test_inputs_outside_the_grid_give_a_bounded_finite_offset() -> None:
     m = memory()
     for _ in range(50):

@@ -12,4 +12,7 @@ learning_gain: 0.6  # K of Eq. 4
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 anti_windup: 0.05    # m: a foot that landed farther from the desired step: the update starts from
                       # the step taken (null: off, as the paper; README, "On-line learning")
+learn_from: outcome  # trial.max_steps > 1, on-line: what a trial teaches the first step's
+                      # offset: outcome (its outcome) | first_step (a first stance that handed
+                      # over to a follow-up step failed; learners/online.py)
 load: null   # a saved learner.npz to start from (checked at start)

@@ -757,6 +757,11 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "a number of degrees in [0, 90]",
     ),
     (
+        "learner.learn_from",
+        lambda x: x in ("outcome", "first_step"),
+        "'outcome' (the trial's outcome) or 'first_step' (a first stance that handed over failed)",
+    ),
+    (
         "learner.anti_windup",
         lambda x: x is None or (_is_number(x) and x >= 0),
         "null (off: the paper's rule) or a finite number of metres >= 0",

@@ -86,6 +86,7 @@ class TrialRecorder:
         self.rows: dict[str, list[Any]] | None = {} if timeseries else None
         self.limits = torque_limits
         self.touchdown: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.handover: np.ndarray | None = None  # CoM velocity, first stance's hand-over
         self.support_air = SupportAirTime()
         self._prev: RobotState | None = None
 
@@ -95,6 +96,12 @@ class TrialRecorder:
             before = self._prev if self._prev is not None else s
             step = s.feet[control.support].pos[:2].copy()
             self.touchdown = (s.time, step, before.com.copy(), before.com_vel.copy())
+        elif (
+            self.handover is None
+            and self.touchdown is not None
+            and control.phase in (Phase.SWING, Phase.HOP)
+        ):
+            self.handover = s.com_vel.copy()
         swing = control.phase is Phase.SWING
         self.support_air.update(s.time, swing, s.feet[control.support].in_contact)
         if self.rows is not None:
@@ -145,6 +152,8 @@ class TrialRecorder:
             t, step, com, com_vel = self.touchdown
             res.touchdown_time, res.actual_step = t - t0, step
             res.touchdown_com, res.touchdown_com_vel = com, com_vel
+        if self.handover is not None:
+            res.handover_com_vel = self.handover
         if top.state is not None:
             res.stopping_error = top.error
             res.top_of_stance_time = top.state.time - t0

@@ -183,6 +183,9 @@ class TrialResult:
     top_of_stance_com: np.ndarray = field(default_factory=lambda: _nan(3))
     top_of_stance_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
     final_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
+    # CoM velocity at the tick the first stopping stance handed over to a follow-up step
+    # (trial.max_steps > 1): the direction that stance lost the robot in. NaN: no hand-over.
+    handover_com_vel: np.ndarray = field(default_factory=lambda: _nan(3))
     end_time: float = float("nan")
     steps: int = 0  # capture steps that touched down (at most trial.max_steps)
     # s, the longest time the support foot was off the floor during a swing (0: never; NaN: not

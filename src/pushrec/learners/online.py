@@ -11,6 +11,15 @@ stopping error and gives no update.
 stopping error (J/kg) times a speed (m/s), so a hard fall can ask for metres of offset in one
 update (far beyond any step the robot can take), and the memory then diverges there.
 
+``learn_from`` says what a trial of more than one step (``trial.max_steps`` > 1) teaches the
+memory, which answers for the first step only. ``outcome`` (the paper's rule read literally):
+the trial's outcome, so a first step that needed a follow-up but ended ``stopped`` teaches
+nothing, and a fall after follow-ups pairs the first stance's stopping error with the last
+step's final velocity. ``first_step``: the first step's own result: a first stance that handed
+over to a follow-up step failed, and ``δ = E_stopping · ẋ_handover``, its stopping error times
+the CoM velocity when it gave up (:attr:`~pushrec.records.TrialResult.handover_com_vel`). A
+one-step trial is the same under both.
+
 ``anti_windup`` (m, optional) stops the learned offset from running away where the leg cannot
 follow it. A desired step beyond the leg's reach lands short, the push still fails, and Eq. 4
 asks for more of the same offset after every such failure: on the paper's stream the memory
@@ -30,6 +39,17 @@ import numpy as np
 from pushrec.config import ConfigError
 from pushrec.records import FAILURES, TrialResult
 
+LEARN_FROM = ("outcome", "first_step")
+
+
+def check_learn_from(value: str) -> None:
+    """A clear error for a bad ``learner.learn_from``."""
+    if value not in LEARN_FROM:
+        raise ConfigError(
+            f"learner.learn_from={value!r}: expected one of {', '.join(LEARN_FROM)} ('outcome': "
+            "the trial's outcome; 'first_step': a first stance that handed over failed)"
+        )
+
 
 def check_anti_windup(value: float | None) -> None:
     """A clear error for a bad ``learner.anti_windup`` (a distance, m, or null for off)."""
@@ -46,16 +66,24 @@ def correction(
     gain: float,
     max_correction: float | None = None,
     anti_windup: float | None = None,
+    learn_from: str = "outcome",
 ) -> np.ndarray | None:
     """ΔV (2,), m, for one trial, or None for no update.
 
     Eq. 4's change is at most ``max_correction`` long; with ``anti_windup`` the shortfall of
     the actual step beyond that distance from the desired step is taken back as well.
+    ``learn_from``: see the module docstring.
     """
-    if result.outcome not in FAILURES or result.decision is None:
+    handed_over = bool(np.all(np.isfinite(result.handover_com_vel[:2])))
+    if learn_from == "first_step" and handed_over:
+        v = np.asarray(result.handover_com_vel[:2], dtype=float)
+    elif result.outcome in FAILURES:
+        v = np.asarray(result.final_com_vel[:2], dtype=float)
+    else:
+        return None
+    if result.decision is None:
         return None
     e = float(result.stopping_error)
-    v = np.asarray(result.final_com_vel[:2], dtype=float)
     if not (np.isfinite(e) and np.all(np.isfinite(v))):
         return None
     dv = gain * e * v

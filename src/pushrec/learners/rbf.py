@@ -26,7 +26,7 @@ import numpy as np
 from pushrec.config import ConfigError
 from pushrec.learners import files
 from pushrec.learners.base import OnlineLearner
-from pushrec.learners.online import check_anti_windup, correction
+from pushrec.learners.online import check_anti_windup, check_learn_from, correction
 from pushrec.records import DecisionState, TrialResult
 
 
@@ -43,6 +43,8 @@ class RbfMemory(OnlineLearner):
         max_correction: cap on |ΔV| per update, m (None: the paper's unbounded rule).
         anti_windup: m; a foot that landed farther than this from the desired step: the update
             starts from the step taken (:func:`~pushrec.learners.online.correction`; None: off).
+        learn_from: what a trial of several steps teaches: ``outcome`` or ``first_step``
+            (:mod:`pushrec.learners.online`).
     """
 
     file_suffix = "npz"
@@ -58,10 +60,13 @@ class RbfMemory(OnlineLearner):
         learning_gain: float,
         max_correction: float | None = None,
         anti_windup: float | None = None,
+        learn_from: str = "outcome",
     ) -> None:
         if networks < 1 or count < 1 or bin_width <= 0 or spacing <= 0 or radius <= 0:
             raise ConfigError("RBF memory needs networks, count >= 1 and positive widths")
         check_anti_windup(anti_windup)
+        check_learn_from(learn_from)
+        self.learn_from = learn_from
         self.networks, self.bin_width = networks, bin_width
         self.radius, self.gain = radius, learning_gain
         self.max_correction, self.anti_windup = max_correction, anti_windup
@@ -101,7 +106,7 @@ class RbfMemory(OnlineLearner):
 
     def update(self, result: TrialResult) -> np.ndarray | None:
         """Learn from one trial (no change after a success); returns the ΔV applied."""
-        dv = correction(result, self.gain, self.max_correction, self.anti_windup)
+        dv = correction(result, self.gain, self.max_correction, self.anti_windup, self.learn_from)
         if dv is None or result.decision is None:
             return None
         self.apply(result.decision.lipm_point_rel, result.decision.com_distance, dv)

@@ -38,7 +38,7 @@ from sklearn.preprocessing import StandardScaler
 from pushrec.learners import features as feats
 from pushrec.learners import files
 from pushrec.learners.base import STATE_OF, OfflineLearner, OnlineLearner
-from pushrec.learners.online import check_anti_windup, correction
+from pushrec.learners.online import check_anti_windup, check_learn_from, correction
 from pushrec.records import DecisionState, OffsetSample, TrialResult
 
 # Types of fitted scikit-learn state that skops does not trust by default (k-d and ball trees,
@@ -101,6 +101,8 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         max_correction: cap on |ΔV| per update, m (None: Eq. 4 unbounded).
         anti_windup: m; a foot that landed farther than this from the desired step: the update
             starts from the step taken (:func:`~pushrec.learners.online.correction`; None: off).
+        learn_from: what a trial of several steps teaches: ``outcome`` or ``first_step``
+            (:mod:`pushrec.learners.online`).
     """
 
     file_suffix = "skops"
@@ -116,8 +118,11 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         max_pairs: int,
         max_correction: float | None = None,
         anti_windup: float | None = None,
+        learn_from: str = "outcome",
     ) -> None:
         check_anti_windup(anti_windup)
+        check_learn_from(learn_from)
+        self.learn_from = learn_from
         self.features = feats.check(features)
         self.online_features = feats.check(online_features)
         self.template = regressor
@@ -147,7 +152,7 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         d = result.decision
         if d is None or not np.all(np.isfinite(result.offset)):
             return None
-        dv = correction(result, self.gain, self.max_correction, self.anti_windup)
+        dv = correction(result, self.gain, self.max_correction, self.anti_windup, self.learn_from)
         if dv is None and result.outcome != "stopped":
             return None
         target = result.offset + (dv if dv is not None else 0.0)
