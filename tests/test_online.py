@@ -42,6 +42,8 @@ def test_online_stream_is_tracked_and_its_memory_reproduces_the_post_phase(
         assert key in s, key
     assert s["pre.trials"] == s["post.trials"] == 20 and s["learning.trials"] == 40
     assert s["pre.errors"] == s["learning.errors"] == s["post.errors"] == 0
+    # One-step trials: every failure with a stopping stance updates the memory.
+    assert 0 < s["learning.updates"] <= s["learning.falls"]
     trials = pd.read_csv(first / "trials.csv")
     pre, post = trials[trials.phase == "pre"], trials[trials.phase == "post"]
     assert s["pre.success_rate"] == (pre.outcome == "stopped").mean()

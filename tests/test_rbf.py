@@ -161,10 +161,11 @@ def test_a_bad_anti_windup_names_the_key(bad: object) -> None:
         memory(networks=1, count=3, anti_windup=bad)
 
 
-def test_learn_from_first_step_counts_a_hand_over_as_the_first_steps_failure() -> None:
+def test_learn_from_says_what_a_trial_that_handed_over_teaches() -> None:
     """``learn_from=first_step``: a first stance that handed over to a follow-up step failed,
-    ended ``stopped`` or not, with the hand-over velocity; ``outcome`` (the default) keeps
-    the trial's outcome and final velocity; a one-step trial is the same under both."""
+    ended ``stopped`` or not, with the hand-over velocity; ``single_step``: such a trial
+    teaches nothing; ``outcome`` (the default) keeps the trial's outcome and final velocity;
+    a one-step trial is the same under all three."""
     two = result("stopped")
     two.handover_com_vel = np.array([0.2, 0.4, 0.0])
     assert correction(two, 0.6) is None  # stopped after 2 steps: no update by its outcome
@@ -173,9 +174,14 @@ def test_learn_from_first_step_counts_a_hand_over_as_the_first_steps_failure() -
     fell.handover_com_vel = two.handover_com_vel
     np.testing.assert_allclose(correction(fell, 0.6), [0.12, -0.06])  # the final velocity
     np.testing.assert_allclose(correction(fell, 0.6, learn_from="first_step"), [0.024, 0.048])
+    # single_step: a trial that handed over teaches nothing, whatever its outcome.
+    assert correction(two, 0.6, learn_from="single_step") is None
+    assert correction(fell, 0.6, learn_from="single_step") is None
     for one in (result("stopped"), result("stepped"), result("fell")):  # no hand-over
-        a, b = correction(one, 0.6), correction(one, 0.6, learn_from="first_step")
-        assert (a is None and b is None) or np.array_equal(a, b)
+        a = correction(one, 0.6)
+        for rule in ("first_step", "single_step"):
+            b = correction(one, 0.6, learn_from=rule)
+            assert (a is None and b is None) or np.array_equal(a, b)
     m = memory(learn_from="first_step")
     assert m.update(two) is not None and m.updates == 1
     with pytest.raises(ConfigError, match=r"learner\.learn_from='last'.*expected one of outcome"):

@@ -11,9 +11,12 @@ learning_gain: 0.6   # K of Eq. 4 (on-line)
 max_correction: 0.1   # m, cap on |ΔV| per update (null: Eq. 4 unbounded, as the paper)
 anti_windup: 0.05    # m: a foot that landed farther from the desired step: the update starts from
                       # the step taken (null: off, as the paper; README, "On-line learning")
-learn_from: outcome  # trial.max_steps > 1, on-line: what a trial teaches the first step's
-                      # offset: outcome (its outcome) | first_step (a first stance that handed
-                      # over to a follow-up step failed; learners/online.py)
+learn_from: single_step  # trial.max_steps > 1, on-line: what a trial teaches the first
+                      # step's offset: single_step (only a trial that ended in its first stance;
+                      # one that handed over may have failed by its follow-ups) | outcome (the
+                      # trial's outcome) | first_step (a hand-over is the first step's failure).
+                      # Full circle, 3 steps, no fall after learning, seeds 0-3: 97.9 / 98.6 /
+                      # 97.5 / 98.8 % against outcome's 97.6 / 98.0 / 96.9 / 98.0 (README)
 refit_every: 1       # refit after every new pair (on-line)
 max_pairs: 2000      # the last pairs kept for a refit (on-line)
 load: null   # a saved learner.skops to start from (checked at start)

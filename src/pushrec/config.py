@@ -758,8 +758,9 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
     ),
     (
         "learner.learn_from",
-        lambda x: x in ("outcome", "first_step"),
-        "'outcome' (the trial's outcome) or 'first_step' (a first stance that handed over failed)",
+        lambda x: x in ("outcome", "first_step", "single_step"),
+        "'outcome' (the trial's outcome), 'first_step' (a first stance that handed over failed) "
+        "or 'single_step' (a trial that handed over teaches nothing)",
     ),
     (
         "learner.anti_windup",

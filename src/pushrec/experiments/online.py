@@ -38,19 +38,21 @@ def _learning_phase(
     pushes: list[PushSpec],
     store: TrialStore | None,
     snapshots: list[int],
-) -> tuple[list[TrialResult], dict[int, Any], LearningSweep]:
-    """Trials in order, the learner updated after each; memory copies at the snapshot counts.
+) -> tuple[list[TrialResult], dict[int, Any], LearningSweep, int]:
+    """Trials in order, the learner updated after each, and how many trials changed it.
+
+    Memory copies at the snapshot counts.
 
     On every worker: :class:`~pushrec.parallel.LearningSweep`.
     """
     from tqdm import tqdm
 
     sweep = LearningSweep(cfg, store, fingerprint)
-    results, shots, falls = [], {}, 0
+    results, shots, falls, updates = [], {}, 0, 0
     bar = tqdm(total=len(pushes), desc="learn", unit="trial", dynamic_ncols=True)
     try:
         for i, (_, r) in enumerate(sweep.results(pushes, learner), start=1):
-            learner.update(r)
+            updates += learner.update(r) is not None
             results.append(r)
             falls += r.outcome != "stopped"
             if i in snapshots and isinstance(learner, RbfMemory):
@@ -60,7 +62,7 @@ def _learning_phase(
     finally:
         bar.close()
         sweep.close()
-    return results, shots, sweep
+    return results, shots, sweep, updates
 
 
 def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> dict[str, Any]:
@@ -90,7 +92,7 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
 
     try:
         pre = frozen_phase("pre")
-        learn_results, shots, learning = _learning_phase(
+        learn_results, shots, learning, updates = _learning_phase(
             cfg, learner, pushes["learn"], store, [int(x) for x in cfg.online.snapshots]
         )
         post = frozen_phase("post")
@@ -101,6 +103,7 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
     summary = _summary(
         cfg, pushes, pre, learn_results, learning, post, learner, time.time() - t_start
     )
+    summary["learning.updates"] = updates  # trials whose correction changed the learner
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
     every = pre.results + learn_results + post.results
     write_summary(out_dir, summary)

@@ -17,8 +17,10 @@ the trial's outcome, so a first step that needed a follow-up but ended ``stopped
 nothing, and a fall after follow-ups pairs the first stance's stopping error with the last
 step's final velocity. ``first_step``: the first step's own result: a first stance that handed
 over to a follow-up step failed, and ``δ = E_stopping · ẋ_handover``, its stopping error times
-the CoM velocity when it gave up (:attr:`~pushrec.records.TrialResult.handover_com_vel`). A
-one-step trial is the same under both.
+the CoM velocity when it gave up (:attr:`~pushrec.records.TrialResult.handover_com_vel`).
+``single_step``: a trial whose first stance handed over teaches nothing (whatever happened next
+may be the follow-up steps' doing); one that ended in its first stance teaches as the paper's.
+A one-step trial is the same under all three.
 
 ``anti_windup`` (m, optional) stops the learned offset from running away where the leg cannot
 follow it. A desired step beyond the leg's reach lands short, the push still fails, and Eq. 4
@@ -39,7 +41,7 @@ import numpy as np
 from pushrec.config import ConfigError
 from pushrec.records import FAILURES, TrialResult
 
-LEARN_FROM = ("outcome", "first_step")
+LEARN_FROM = ("outcome", "first_step", "single_step")
 
 
 def check_learn_from(value: str) -> None:
@@ -47,7 +49,8 @@ def check_learn_from(value: str) -> None:
     if value not in LEARN_FROM:
         raise ConfigError(
             f"learner.learn_from={value!r}: expected one of {', '.join(LEARN_FROM)} ('outcome': "
-            "the trial's outcome; 'first_step': a first stance that handed over failed)"
+            "the trial's outcome; 'first_step': a first stance that handed over failed; "
+            "'single_step': a trial that handed over teaches nothing)"
         )
 
 
@@ -75,6 +78,8 @@ def correction(
     ``learn_from``: see the module docstring.
     """
     handed_over = bool(np.all(np.isfinite(result.handover_com_vel[:2])))
+    if learn_from == "single_step" and handed_over:
+        return None
     if learn_from == "first_step" and handed_over:
         v = np.asarray(result.handover_com_vel[:2], dtype=float)
     elif result.outcome in FAILURES:
