@@ -101,9 +101,8 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
             store.close()
     save_learner(learner, out_dir)
     summary = _summary(
-        cfg, pushes, pre, learn_results, learning, post, learner, time.time() - t_start
+        cfg, pushes, pre, learn_results, learning, updates, post, learner, time.time() - t_start
     )
-    summary["learning.updates"] = updates  # trials whose correction changed the learner
     _outputs(cfg, out_dir, pushes, pre.results, learn_results, post.results, learner, shots)
     every = pre.results + learn_results + post.results
     write_summary(out_dir, summary)
@@ -117,7 +116,7 @@ def run(cfg: DictConfig, out_dir: Path, *, history: History | None = None) -> di
     print(
         f"learner={summary['learner']} success: pre {summary['pre.success_rate']:.3f}, "
         f"post {summary['post.success_rate']:.3f}; learning failures {summary['learning.falls']}"
-        f"/{summary['learning.trials']}"
+        f"/{summary['learning.trials']}, updates {summary['learning.updates']}"
     )
     if "max_steps" in summary:
         print(
@@ -173,6 +172,7 @@ def _summary(
     pre: Sweep,
     learn: list[TrialResult],
     learning: LearningSweep,
+    updates: int,
     post: Sweep,
     learner: Any,
     wall: float,
@@ -194,6 +194,7 @@ def _summary(
         "learning.reused": learning.reused,
         "learning.retried": learning.retried,
         "learning.discarded": learning.discarded,
+        "learning.updates": updates,  # trials whose correction changed the learner
         "post.trials": len(post.results),
         "post.success_rate": _rate(post.results),
         "post.simulated": post.simulated,
