@@ -39,7 +39,7 @@ def _learning_phase(
     store: TrialStore | None,
     snapshots: list[int],
 ) -> tuple[list[TrialResult], dict[int, Any], LearningSweep, int]:
-    """Trials in order, the learner updated after each, and how many trials changed it.
+    """Trials in order, the learner updated after each, and how many gave it a correction.
 
     Memory copies at the snapshot counts.
 
@@ -194,7 +194,7 @@ def _summary(
         "learning.reused": learning.reused,
         "learning.retried": learning.retried,
         "learning.discarded": learning.discarded,
-        "learning.updates": updates,  # trials whose correction changed the learner
+        "learning.updates": updates,  # trials that gave the learner a correction (Eq. 4)
         "post.trials": len(post.results),
         "post.success_rate": _rate(post.results),
         "post.simulated": post.simulated,

@@ -101,8 +101,8 @@ class SklearnOffset(OfflineLearner, OnlineLearner):
         max_correction: cap on |ΔV| per update, m (None: Eq. 4 unbounded).
         anti_windup: m; a foot that landed farther than this from the desired step: the update
             starts from the step taken (:func:`~pushrec.learners.online.correction`; None: off).
-        learn_from: what a trial of several steps teaches: ``outcome`` or ``first_step``
-            (:mod:`pushrec.learners.online`).
+        learn_from: what a trial of several steps teaches: ``single_step`` (the YAML's),
+            ``outcome`` or ``first_step`` (:mod:`pushrec.learners.online`).
     """
 
     file_suffix = "skops"
