@@ -16,7 +16,8 @@ learn_from: single_step  # trial.max_steps > 1, on-line: what a trial teaches th
                       # one that handed over may have failed by its follow-ups) | outcome (the
                       # trial's outcome) | first_step (a hand-over is the first step's failure).
                       # Full circle, 3 steps, no fall after learning, seeds 0-3: 97.9 / 98.6 /
-                      # 97.5 / 98.8 % against outcome's 97.6 / 98.0 / 96.9 / 98.0 (README)
+                      # 97.5 / 98.8 % against outcome's 97.6 / 98.0 / 96.9 / 98.0; but with 3
+                      # steps single_step leaves ~1 update in 2,000 trials (README, stop 42)
 refit_every: 1       # refit after every new pair (on-line)
 max_pairs: 2000      # the last pairs kept for a refit (on-line)
 load: null   # a saved learner.skops to start from (checked at start)
