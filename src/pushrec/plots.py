@@ -363,6 +363,73 @@ def step_error_figure(
     )  # fmt: skip
 
 
+def steps_figure(
+    forces: np.ndarray,
+    angles: np.ndarray,
+    outcomes: dict[str, np.ndarray],
+    steps: dict[str, np.ndarray],
+    *,
+    max_steps: int,
+    title: str,
+    path: Path,
+) -> Path:
+    """Recovery in up to N steps: how each test push ended and in how many capture steps.
+
+    One (force × direction) panel per calculator: a cell is "stopped in k" (k = 1…N, darker
+    green for more steps), ``stepped`` (no Stopped State after N steps, no fall), ``fell`` or
+    another outcome (a timeout, an error); its number is the steps taken.
+
+    Args:
+        forces: (F,) push magnitudes, N.
+        angles: (A,) push directions, degrees.
+        outcomes: panel name → (F, A) outcome strings (``""``: no push there).
+        steps: panel name → (F, A) capture steps taken.
+        max_steps: ``trial.max_steps``.
+        title: figure title.
+        path: PNG to write.
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    greens = plt.get_cmap("Greens")(np.linspace(0.45, 0.9, max_steps))
+    labels = [f"stopped in {k}" for k in range(1, max_steps + 1)] + ["stepped", "fell", "other"]
+    colours = [*greens, "tab:orange", "tab:red", "0.6"]
+    cmap = ListedColormap(colours)
+    norm = BoundaryNorm(np.arange(len(colours) + 1) - 0.5, len(colours))
+
+    def code(outcome: str, k: int) -> float:
+        if outcome == "":
+            return np.nan
+        if outcome == "stopped":
+            return float(min(max(k, 1), max_steps) - 1)
+        if outcome in ("stepped", "fell"):
+            return float(max_steps + (outcome == "fell"))
+        return float(max_steps + 2)
+
+    fig, axes = plt.subplots(1, len(outcomes), figsize=(6.5 * len(outcomes), 4.2), squeeze=False)
+    im = None
+    for ax, (name, out) in zip(axes[0], outcomes.items(), strict=True):
+        k = steps[name]
+        codes = np.vectorize(code, otypes=[float])(out, k)
+        im = ax.pcolormesh(
+            angles, forces, np.ma.masked_invalid(codes), cmap=cmap, norm=norm, shading="nearest"
+        )
+        for i, j in zip(*np.nonzero(np.isfinite(codes)), strict=True):
+            ax.text(angles[j], forces[i], str(int(k[i, j])), ha="center", va="center", fontsize=6)
+        within = [int(np.sum((out == "stopped") & (k <= n))) for n in range(1, max_steps + 1)]
+        ax.set_title(
+            f"{name}: stopped within 1/…/{max_steps} {'/'.join(map(str, within))}, "
+            f"fell {int(np.sum(out == 'fell'))} of {int(np.isfinite(codes).sum())}",
+            fontsize=9,
+        )
+        ax.set_xlabel("push direction (deg)")
+        ax.set_ylabel("push force (N, 0.05 s)")
+    assert im is not None
+    bar = fig.colorbar(im, ax=axes[0].tolist(), ticks=np.arange(len(colours)))
+    bar.ax.set_yticklabels(labels, fontsize=8)
+    fig.suptitle(f"{title} (the number: capture steps taken)", fontsize=10)
+    return _save(fig, path, bbox_inches="tight")
+
+
 def running_average(x: np.ndarray, window: int) -> np.ndarray:
     """Forward/reverse running average (the paper's Fig. 5 filter).
 

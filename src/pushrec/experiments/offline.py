@@ -19,7 +19,8 @@
    ``margin_p`` in ``test.csv``, ``fig_margin_calibration.png``).
 7. ``trial.max_steps=N`` (N > 1): the test trials may take up to N capture steps; the
    training sweep and the oracle stay one-step (what is learned is the one-step capture point),
-   and the summary counts the pushes stopped within 1, …, N steps (``test.*.stopped_within.k``).
+   and the summary counts the pushes stopped within 1, …, N steps (``test.*.stopped_within.k``;
+   per push in ``fig_steps.png``).
 """
 
 from __future__ import annotations
@@ -574,3 +575,26 @@ def _figures(
         title="desired-to-actual step error per test push",
         path=out_dir / "fig_step_error.png",
     )
+    # Recovery in up to N steps (issue 16): how each push ended and in how many steps.
+    if (max_steps := int(cfg.trial.max_steps)) > 1:
+
+        def outcome_of(results: list[TrialResult]) -> np.ndarray:
+            out = np.full(shape, "", dtype=object)
+            for q, r in zip(test_pushes, results, strict=True):
+                out[np.searchsorted(forces, q.force), np.searchsorted(angles, q.angle_deg)] = (
+                    r.outcome
+                )
+            return out
+
+        plots.steps_figure(
+            forces,
+            angles,
+            {"LIPM": outcome_of(lipm), "learned": outcome_of(learned)},
+            {
+                "LIPM": np.nan_to_num(grid_of(lipm, lambda r: r.steps)).astype(int),
+                "learned": np.nan_to_num(grid_of(learned, lambda r: r.steps)).astype(int),
+            },
+            max_steps=max_steps,
+            title=f"test pushes with up to {max_steps} capture steps",
+            path=out_dir / "fig_steps.png",
+        )
