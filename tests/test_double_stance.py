@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 from omegaconf import DictConfig, OmegaConf
 
+from pushrec.backends.base import FootState, RobotState
 from pushrec.config import ConfigError, validate
 from pushrec.controllers.double_stance import (
     _double_stance_wrenches,
     _nearest_in_polygon,
+    holds_capture_point,
     support_polygon,
 )
 from pushrec.controllers.kinematics import rot_z
@@ -143,15 +145,71 @@ def test_the_two_contact_solve_satisfies_the_equations_of_motion(sim: Simulation
     )
 
 
-def test_the_stance_after_a_follow_up_step_must_be_single_or_double(
+def test_the_stance_after_a_follow_up_step_must_be_single_double_or_auto(
     compose_cfg: Callable[..., DictConfig],
 ) -> None:
     cfg = compose_cfg("trial.max_steps=3")
     assert cfg.controller.stopping.next_step.stance == "single"  # today's N-step results
     bad = OmegaConf.to_container(cfg)
     bad["controller"]["stopping"]["next_step"]["stance"] = "both"
-    with pytest.raises(ConfigError, match=r"next_step.stance='both': expected 'single'"):
+    with pytest.raises(ConfigError, match=r"next_step.stance='both': expected 'single'.*'auto'"):
         validate(OmegaConf.create(bad))
+    bad["controller"]["stopping"]["next_step"]["stance"] = "auto"
+    bad["controller"]["stopping"]["next_step"]["auto_margin"] = -0.01
+    with pytest.raises(ConfigError, match=r"next_step.auto_margin=-0.01: expected a finite"):
+        validate(OmegaConf.create(bad))
+
+
+def _standing(com_xy: tuple[float, float], com_vel_xy: tuple[float, float]) -> RobotState:
+    """The right foot just landed at the origin, the left one down 0.3 m behind and 0.2 m left."""
+    zero = np.zeros(3)
+
+    def foot(xy: tuple[float, float]) -> FootState:
+        pos = np.array([*xy, 0.0])
+        return FootState(pos, np.eye(3), zero, zero, 100.0, pos.copy())
+
+    return RobotState(
+        time=1.0,
+        com=np.array([*com_xy, 0.8]),
+        com_vel=np.array([*com_vel_xy, 0.0]),
+        com_acc=zero,
+        angmom=zero,
+        angmom_rate=zero,
+        base_pos=zero,
+        base_rot=np.eye(3),
+        base_lin_vel=zero,
+        base_ang_vel=zero,
+        q=np.zeros(12),
+        qd=np.zeros(12),
+        feet={"left": foot((-0.3, 0.2)), "right": foot((0.0, 0.0))},
+        other_contact=False,
+    )
+
+
+def test_the_auto_stance_takes_both_feet_where_only_both_soles_hold_the_capture_point(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    cfg = compose_cfg("trial.max_steps=3")
+    sim = Simulation(cfg)
+    try:
+        ctrl, kin = sim.ctrl, sim.kin
+    finally:
+        sim.close()
+    w = float(np.sqrt(float(cfg.gravity) / 0.8))
+
+    def holds(xi: tuple[float, float], margin: float = 0.0) -> bool:
+        # A CoM at rest over the capture point ξ (ξ = c + v/ω with v = 0): ξ = c.
+        state = _standing(xi, (0.0, 0.0))
+        return holds_capture_point(ctrl, kin, state, "right", margin)
+
+    assert holds((-0.15, 0.1))  # between the soles: only both hold it
+    assert not holds((0.0, 0.0))  # over the new sole: it holds ξ alone
+    assert not holds((0.3, -0.2))  # beyond both: neither does
+    assert not holds((0.0, 0.15))  # beside the hull, 4 cm out
+    assert holds((0.0, 0.15), margin=0.05)
+    # The capture point, not the CoM: a CoM over the new sole moving toward the trailing foot.
+    moving = _standing((0.0, 0.0), (-0.15 * w, 0.1 * w))
+    assert holds_capture_point(ctrl, kin, moving, "right", 0.0)
 
 
 NO_HOP = "controller.stepping.hop.enabled=false"

@@ -104,6 +104,9 @@ def test_the_offline_test_takes_up_to_n_steps_while_training_stays_one_step(
     table = pd.read_csv(Path(f"{tmp_path}/three") / "test.csv")
     assert table["lipm_steps"].between(0, 3).all()
     assert table["learned_steps"].between(0, 3).all()
+    # How each push ended and in how many steps, drawn only when more than one is allowed.
+    assert (Path(f"{tmp_path}/three") / "fig_steps.png").stat().st_size > 0
+    assert not (Path(f"{tmp_path}/one") / "fig_steps.png").exists()
 
 
 class _Recorder:
@@ -164,9 +167,15 @@ def test_without_crossing_steps_a_push_to_the_stance_side_is_stopped_by_the_next
     # 300 N to the right (the support side), without the hop (which stops this push in one):
     # the first step crosses in front of the support foot and the robot does not stop in three
     # steps; without crossing steps the left foot lands ahead of the support shin, and the
-    # next steps (the right foot's to the right first) stop the robot.
+    # next steps (the right foot's to the right first) stop the robot. At the follow-up
+    # steps' swing time of stops 38-42 (0.23 s, the first step's): with stop 43's 0.37 s this
+    # push falls after the tandem step too (`fell` after 2 steps).
     push = PushSpec(force=300.0, angle_deg=288.0, duration=0.05)
-    no_hop = ("trial.max_steps=3", "controller.stepping.hop.enabled=false")
+    no_hop = (
+        "trial.max_steps=3",
+        "controller.stepping.hop.enabled=false",
+        "controller.swing.follow_up_duration=0.23",
+    )
     crossing_sim = Simulation(compose_cfg(*no_hop))
     tandem_sim = Simulation(compose_cfg(*no_hop, "controller.stepping.crossing=false"))
     try:
@@ -296,3 +305,53 @@ def test_a_stance_that_may_still_hand_over_lifts_the_trailing_leg_in_its_own_tim
     # at half its time), and up at its own 0.5 s.
     assert at_end["set"] < 0.6 * at_end["final"]
     assert _stance_rise_at(results["set"], 0.5) > 0.9 * at_end["final"]
+
+
+def test_a_follow_up_swing_time_is_null_or_a_positive_number_of_seconds(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    bad = OmegaConf.to_container(compose_cfg("trial.max_steps=3"))
+    bad["controller"]["swing"]["follow_up_duration"] = -0.1
+    with pytest.raises(ConfigError, match=r"swing.follow_up_duration=-0.1: expected null"):
+        validate(OmegaConf.create(bad))
+
+
+def _swings(ts: dict) -> list[tuple[float, float]]:
+    """(start, end) of each swing phase of a recorded trial, s."""
+    out, start = [], None
+    for t, p in zip(ts["time"], ts["phase"], strict=True):
+        if p == "swing" and start is None:
+            start = float(t)
+        elif p != "swing" and start is not None:
+            out.append((start, float(t)))
+            start = None
+    return out
+
+
+@pytest.mark.slow
+def test_the_follow_up_swing_takes_its_own_time_and_leaves_the_first_step_alone(
+    compose_cfg: Callable[..., DictConfig],
+) -> None:
+    # 300 N from the front, pure LIPM: the left foot steps back, the stance hands over, and the
+    # right foot steps back beside it (the README's two-step film strip). Its swing time is
+    # controller.swing.follow_up_duration; the first step's stays the first step's.
+    push = PushSpec(force=300.0, angle_deg=180.0, duration=0.05)
+    runs = {}
+    for value in (0.23, 0.37):
+        sim = Simulation(
+            compose_cfg("trial.max_steps=3", f"controller.swing.follow_up_duration={value}")
+        )
+        try:
+            runs[value] = sim.run(TrialSpec(push=push, offset=(0.0, 0.0), record=True))
+        finally:
+            sim.close()
+    short, long = runs[0.23], runs[0.37]
+    assert (short.outcome, short.steps) == (long.outcome, long.steps) == ("stopped", 2)
+    assert short.timeseries is not None and long.timeseries is not None
+    (first_s, follow_s), (first_l, follow_l) = (
+        _swings(short.timeseries),
+        _swings(long.timeseries),
+    )
+    assert first_s == first_l  # the same first step, to the tick
+    np.testing.assert_array_equal(short.actual_step, long.actual_step)
+    assert follow_l[1] - follow_l[0] > follow_s[1] - follow_s[0] + 0.08

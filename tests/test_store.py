@@ -49,6 +49,7 @@ def test_what_only_follow_up_steps_read_keys_multi_step_trials_only(
     changes = (
         f"step.follow_up={other_follow_up}",
         f"controller.stopping.next_step.margin={margin}",
+        "controller.swing.follow_up_duration=0.3",
     )
     for change in changes:
         assert physics_fingerprint(compose_cfg(change)) == one, change

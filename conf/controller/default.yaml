@@ -66,6 +66,18 @@ swing:
                          # 5 x 5 grid (docs/history.md)
   short_travel: 0.1      # m the swing foot travels
   long_travel: 0.5       # m
+  follow_up_duration: 0.37  # s, decision to the end of the path of an ordinary follow-up step
+                         # (trial.max_steps > 1; null: the first step's rule above). A follow-up
+                         # swings at once from a lifted trailing foot, often from behind or
+                         # across the support leg: in 0.23 s the leg's fast extension pitches
+                         # the torso and lifts the new support foot. Up to 3 steps, stopped
+                         # within 3 of the 180 test pushes, LIPM / GP / kNN / cubic: 0.23 s
+                         # 160 / 169 / 169 / 169, 0.28 164 / 174 / 172 / 168, 0.34 167 / 172 /
+                         # 172 / 168, 0.37 164 / 176 / 171 / 171, 0.4 166 / 172 / 170 / 170;
+                         # random set LIPM / GP / kNN 159 / 168 / 169 at 0.23, 163 / 172 / 170
+                         # at 0.37; on-line full circle, no fall after learning, seeds 0-3:
+                         # 97.9 / 98.6 / 97.5 / 98.8 % at 0.23, 99.3 / 98.6 / 98.3 / 98.7 at
+                         # 0.37 (README, stop 43)
 
 stepping:                # π_step: balance, then the capture step
   _target_: pushrec.controllers.stepping.SteppingControlSystem
@@ -197,7 +209,13 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
     # step) | double (both feet stay down: "had the robot simply put its trailing foot down
     # next to the new Support Foot, the robot likely would have recovered", paper §VI). Pure
     # LIPM with 3 steps: 116 | 117 of the 180 test pushes (README, "Recovery in more than one step")
+    # | auto (double where the capture point at touchdown lies within auto_margin of the two
+    # soles' CoP range and outside the new sole's, single elsewhere). auto, stop 43 at the 0.23 s
+    # follow-up swing: within 3 steps LIPM / GP / kNN / cubic 163 / 169 / 169 / 171 (single 160 /
+    # 169 / 169 / 169); on-line full circle no fall 97.6 / 98.0 / 97.2 / 98.6 % (seeds 0-3)
     stance: single
+    auto_margin: 0.0     # m, stance=auto: both feet down where the capture point at touchdown is
+                         # within this of the two soles' CoP range and outside the new sole's
     lift_height: null    # m the trailing sole rises in a stance that may still hand over (not
                          # the last one trial.max_steps allows); null: lift_height above. 0.05
                          # lifts pure LIPM with 3 steps from 161 to 167 of 180 test pushes, but

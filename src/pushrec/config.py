@@ -131,6 +131,7 @@ class SwingConfig:
     short_duration: float = MISSING  # s, the same for a step of short_travel or less
     short_travel: float = MISSING  # m the swing foot travels: up to here short_duration
     long_travel: float = MISSING  # m: from here on duration; linear in between
+    follow_up_duration: float | None = MISSING  # s, a follow-up step's (None: as the first's)
     clearance: float = MISSING  # m, peak sole height above its start
     depth: float = MISSING  # m, the path ends this far below the floor
     rise_fraction: float = MISSING  # of the duration, to reach the peak
@@ -224,7 +225,8 @@ class NextStepConfig:
 
     margin: float = MISSING  # m: the LIPM capture point this far outside the sole's CoP range
     after: float = MISSING  # s after touchdown before the rule may fire (impact transient)
-    stance: str = MISSING  # the stance after a follow-up step: single | double
+    stance: str = MISSING  # the stance after a follow-up step: single | double | auto
+    auto_margin: float = 0.0  # m, stance=auto: ξ this far outside both soles still takes both
     lift_height: float | None = None  # m the trailing sole rises in a stance that may still
     # hand over (not the last one allowed); None: stopping.lift_height
     lift_time: float | None = None  # s to lift the trailing leg in such a stance; None:
@@ -681,14 +683,25 @@ _RULES: tuple[tuple[str, Callable[[Any], bool], str], ...] = (
         "null (tandem_x_fraction) or a fraction of the travel time in (0, 1]",
     ),
     (
+        "controller.swing.follow_up_duration",
+        lambda x: x is None or (_is_number(x) and x > 0),
+        "null (the first step's rule) or a finite number of seconds > 0",
+    ),
+    (
         "controller.swing.max_step_behind",
         lambda x: x is None or (_is_number(x) and x > 0),
         "null (max_step) or a finite number of metres > 0",
     ),
     (
         "controller.stopping.next_step.stance",
-        lambda x: x in ("single", "double"),
-        "'single' (the trailing foot lifted, as after the first step) or 'double' (both feet down)",
+        lambda x: x in ("single", "double", "auto"),
+        "'single' (the trailing foot lifted, as after the first step), 'double' (both feet down)"
+        " or 'auto' (both where the two soles hold the capture point and the new one does not)",
+    ),
+    (
+        "controller.stopping.next_step.auto_margin",
+        lambda x: _is_number(x) and x >= 0,
+        "a finite number of metres >= 0",
     ),
     (
         "push.target.rule",

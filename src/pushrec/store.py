@@ -59,7 +59,11 @@ PHYSICS_SOURCES = (
 PHYSICS_SOURCES_EXEMPT = ("config.py", "learners", "kernel_cache.py", "__init__.py")
 # Config keys (block, dotted key) that only follow-up steps read: left out of the key of a
 # one-step trial (trial.max_steps = 1).
-ONE_STEP_UNUSED = (("step", "follow_up"), ("controller", "stopping.next_step"))
+ONE_STEP_UNUSED = (
+    ("step", "follow_up"),
+    ("controller", "stopping.next_step"),
+    ("controller", "swing.follow_up_duration"),
+)
 # The distributions whose code runs inside a trial (their versions are part of the key).
 TRIAL_LIBRARIES = ("mujoco", "pybullet", "numpy")
 BUSY_TIMEOUT_S = 60.0  # s a connection waits for another process's write lock

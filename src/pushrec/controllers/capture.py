@@ -9,7 +9,9 @@ stop the robot (:meth:`~pushrec.controllers.stopping.StoppingControlSystem.needs
 queried again from the new support foot), then a new π_stop, up to ``max_steps`` capture steps.
 The stance after a follow-up step is π_stop again (``controller.stopping.next_step.stance=single``,
 the trailing foot lifted) or the stance on both feet of
-:mod:`~pushrec.controllers.double_stance` (``double``: the trailing foot stays down).
+:mod:`~pushrec.controllers.double_stance` (``double``: the trailing foot stays down), or, with
+``auto``, the one the capture point at touchdown asks for: both feet where the two soles hold it
+and the new one alone does not (:func:`~pushrec.controllers.double_stance.holds_capture_point`).
 
 Both classes come from config (``controller.stepping._target_``, ``controller.stopping._target_``),
 so a new stepping or stopping controller is one module plus one YAML file. What the trial
@@ -26,6 +28,7 @@ from hydra.utils import get_class
 
 from pushrec.backends.base import Dynamics, RobotState
 from pushrec.config import ControllerConfig
+from pushrec.controllers.double_stance import holds_capture_point
 from pushrec.controllers.kinematics import Kinematics
 from pushrec.records import Phase, StepQuery
 from pushrec.step_location import StepLocationCalculator
@@ -129,7 +132,15 @@ class CaptureStep:
                 return tau
             self.steps += 1
             nxt = self.cfg.stopping.next_step
-            double = self.steps > 1 and nxt.stance == "double"
+            double = self.steps > 1 and (
+                nxt.stance == "double"
+                or (
+                    nxt.stance == "auto"
+                    and holds_capture_point(
+                        self.cfg, self.kin, state, self.stepping.lands_on, nxt.auto_margin
+                    )
+                )
+            )
             self.stopping = get_class(
                 nxt.double._target_ if double else self.cfg.stopping._target_
             )(

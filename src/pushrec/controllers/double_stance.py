@@ -195,6 +195,28 @@ def _double_stance_wrenches(
         wrenches[i, 5] = ax * fy - ay * fx + share * total[5]
 
 
+def holds_capture_point(
+    cfg: ControllerConfig, kin: Kinematics, state: RobotState, support: str, margin: float
+) -> bool:
+    """Whether the two soles' support polygon holds the LIPM capture point beyond one sole's.
+
+    ``next_step.stance=auto`` asks this at a follow-up step's touchdown: True when ξ lies within
+    ``margin`` of the convex hull of both soles' CoP ranges (each sole shrunk by the CoP margin)
+    but outside the CoP range of ``support``, the sole that has just landed — the case of the
+    paper's §VI, where putting the trailing foot down next to the new support foot recovers.
+    """
+    half = kin.foot_half - cfg.balance.cop_margin
+    feet = [state.feet[support], state.feet["left" if support == "right" else "right"]]
+    pos, rot = np.array([f.pos for f in feet]), np.array([f.rot for f in feet])
+    height = max(float(state.com[2] - pos[:, 2].mean()), 0.1)
+    xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, cfg.gravity)
+    both = support_polygon(pos, rot, half[0], half[1], np.ones(2, dtype=np.bool_))
+    one = support_polygon(pos, rot, half[0], half[1], np.array([True, False]))
+    _, _, out_both = _nearest_in_polygon(both, float(xi[0]), float(xi[1]))
+    _, _, out_one = _nearest_in_polygon(one, float(xi[0]), float(xi[1]))
+    return out_both <= margin and out_one > 0.0
+
+
 class DoubleSupportStance:
     """The stopping stance after a follow-up step: both feet on the floor.
 

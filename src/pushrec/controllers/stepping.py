@@ -400,6 +400,8 @@ class SteppingControlSystem:
             # The swing time follows the step's length (the spot the path will land on).
             travel = float(np.hypot(*(self.swing.reachable(self.query.desired) - free.pos[:2])))
             duration = swing_duration(sw, travel)
+            if self.step_index > 1 and sw.follow_up_duration is not None:
+                duration = sw.follow_up_duration
             self.swing = self._trajectory(t, free.pos, self.query.desired, keep, crossing, duration)
             self._plan_turn(t)
         if self.phase is Phase.BALANCE:
