@@ -210,6 +210,11 @@ def test_the_auto_stance_takes_both_feet_where_only_both_soles_hold_the_capture_
     # The capture point, not the CoM: a CoM over the new sole moving toward the trailing foot.
     moving = _standing((0.0, 0.0), (-0.15 * w, 0.1 * w))
     assert holds_capture_point(ctrl, kin, moving, "right", 0.0)
+    # A trailing foot in the air (after a hop) holds nothing.
+    raised = _standing((-0.15, 0.1), (0.0, 0.0))
+    f = raised.feet["left"]
+    raised.feet["left"] = FootState(f.pos, f.rot, f.lin_vel, f.ang_vel, 0.0, f.cop)
+    assert not holds_capture_point(ctrl, kin, raised, "right", 0.0)
 
 
 NO_HOP = "controller.stepping.hop.enabled=false"

@@ -200,13 +200,16 @@ def holds_capture_point(
 ) -> bool:
     """Whether the two soles' support polygon holds the LIPM capture point beyond one sole's.
 
-    ``next_step.stance=auto`` asks this at a follow-up step's touchdown: True when ξ lies within
-    ``margin`` of the convex hull of both soles' CoP ranges (each sole shrunk by the CoP margin)
-    but outside the CoP range of ``support``, the sole that has just landed — the case of the
-    paper's §VI, where putting the trailing foot down next to the new support foot recovers.
+    ``next_step.stance=auto`` asks this at a follow-up step's touchdown: True when the other
+    foot is on the floor and ξ lies within ``margin`` of the convex hull of both soles' CoP
+    ranges (each sole shrunk by the CoP margin) but outside the CoP range of ``support``, the
+    sole that has just landed — the case of the paper's §VI, where putting the trailing foot
+    down next to the new support foot recovers. After a hop the other foot is in the air: False.
     """
     half = kin.foot_half - cfg.balance.cop_margin
     feet = [state.feet[support], state.feet["left" if support == "right" else "right"]]
+    if not feet[1].in_contact:
+        return False
     pos, rot = np.array([f.pos for f in feet]), np.array([f.rot for f in feet])
     height = max(float(state.com[2] - pos[:, 2].mean()), 0.1)
     xi = lipm.capture_point(state.com[:2], state.com_vel[:2], height, cfg.gravity)
