@@ -212,7 +212,8 @@ stopping:                # π_stop: CoP modulation on the new support foot, trai
     # | auto (double where the capture point at touchdown lies within auto_margin of the two
     # soles' CoP range and outside the new sole's, single elsewhere). auto, stop 43 at the 0.23 s
     # follow-up swing: within 3 steps LIPM / GP / kNN / cubic 163 / 169 / 169 / 171 (single 160 /
-    # 169 / 169 / 169); on-line full circle no fall 97.6 / 98.0 / 97.2 / 98.6 % (seeds 0-3)
+    # 169 / 169 / 169); on-line full circle no fall 97.6 / 98.0 / 97.2 / 98.6 % (seeds 0-3);
+    # at the 0.37 s follow-up swing 164 / 175 / 171 / 171 (single 164 / 176 / 171 / 171)
     stance: single
     auto_margin: 0.0     # m, stance=auto: both feet down where the capture point at touchdown is
                          # within this of the two soles' CoP range and outside the new sole's
