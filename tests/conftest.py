@@ -11,15 +11,49 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
+from pushrec.backends.base import FootState, RobotState
 from pushrec.config import register
 from pushrec.trial import Simulation
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 register()
+
+
+def robot_state(
+    *,
+    time: float,
+    com: tuple[float, float, float],
+    com_vel: tuple[float, float, float],
+    feet: dict[str, tuple[tuple[float, float, float], float]],
+) -> RobotState:
+    """A state built by hand: level feet at rest (side → (sole centre, normal force N), the CoP
+    at the sole centre), an upright torso at rest, joints at zero, no other contact."""
+    zero = np.zeros(3)
+
+    def foot(pos: tuple[float, float, float], force: float) -> FootState:
+        return FootState(np.array(pos, float), np.eye(3), zero, zero, force, np.array(pos, float))
+
+    return RobotState(
+        time=time,
+        com=np.array(com, float),
+        com_vel=np.array(com_vel, float),
+        com_acc=zero,
+        angmom=zero,
+        angmom_rate=zero,
+        base_pos=zero,
+        base_rot=np.eye(3),
+        base_lin_vel=zero,
+        base_ang_vel=zero,
+        q=np.zeros(12),
+        qd=np.zeros(12),
+        feet={side: foot(pos, force) for side, (pos, force) in feet.items()},
+        other_contact=False,
+    )
 
 
 @pytest.fixture(scope="session")

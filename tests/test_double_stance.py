@@ -20,6 +20,7 @@ from pushrec.controllers.kinematics import rot_z
 from pushrec.controllers.wholebody import _double_support_torques
 from pushrec.records import PushSpec, TrialSpec
 from pushrec.trial import Simulation
+from tests.conftest import robot_state
 from tests.physics_audit import PhysicsAudit
 
 HX, HY = 0.09, 0.04  # CoP half extents of a sole
@@ -162,27 +163,11 @@ def test_the_stance_after_a_follow_up_step_must_be_single_double_or_auto(
 
 def _standing(com_xy: tuple[float, float], com_vel_xy: tuple[float, float]) -> RobotState:
     """The right foot just landed at the origin, the left one down 0.3 m behind and 0.2 m left."""
-    zero = np.zeros(3)
-
-    def foot(xy: tuple[float, float]) -> FootState:
-        pos = np.array([*xy, 0.0])
-        return FootState(pos, np.eye(3), zero, zero, 100.0, pos.copy())
-
-    return RobotState(
+    return robot_state(
         time=1.0,
-        com=np.array([*com_xy, 0.8]),
-        com_vel=np.array([*com_vel_xy, 0.0]),
-        com_acc=zero,
-        angmom=zero,
-        angmom_rate=zero,
-        base_pos=zero,
-        base_rot=np.eye(3),
-        base_lin_vel=zero,
-        base_ang_vel=zero,
-        q=np.zeros(12),
-        qd=np.zeros(12),
-        feet={"left": foot((-0.3, 0.2)), "right": foot((0.0, 0.0))},
-        other_contact=False,
+        com=(*com_xy, 0.8),
+        com_vel=(*com_vel_xy, 0.0),
+        feet={"left": ((-0.3, 0.2, 0.0), 100.0), "right": ((0.0, 0.0, 0.0), 100.0)},
     )
 
 

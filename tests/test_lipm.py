@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from pushrec import lipm
-from pushrec.backends.base import FootState, RobotState
+from pushrec.backends.base import RobotState
 from pushrec.config import StoppedConfig
 from pushrec.outcome import StoppedStateMonitor, TopOfStance, has_fallen
+from tests.conftest import robot_state
 
 G = 9.81
 
@@ -90,26 +91,11 @@ def test_stepping_at_the_lipm_capture_point_leaves_near_zero_stopping_energy() -
 def _state(
     t: float, *, speed: float = 0.0, left_force: float = 0.0, com_z: float = 0.9
 ) -> RobotState:
-    zero = np.zeros(3)
-
-    def foot(pos: tuple, force: float) -> FootState:
-        return FootState(np.array(pos, float), np.eye(3), zero, zero, force, np.array(pos, float))
-
-    return RobotState(
+    return robot_state(
         time=t,
-        com=np.array([0.0, 0.0, com_z]),
-        com_vel=np.array([speed, 0.0, 0.0]),
-        com_acc=zero,
-        angmom=zero,
-        angmom_rate=zero,
-        base_pos=zero,
-        base_rot=np.eye(3),
-        base_lin_vel=zero,
-        base_ang_vel=zero,
-        q=np.zeros(12),
-        qd=np.zeros(12),
-        feet={"left": foot((0, 0.18, 0), left_force), "right": foot((0, 0, 0), 280.0)},
-        other_contact=False,
+        com=(0.0, 0.0, com_z),
+        com_vel=(speed, 0.0, 0.0),
+        feet={"left": ((0, 0.18, 0), left_force), "right": ((0, 0, 0), 280.0)},
     )
 
 
