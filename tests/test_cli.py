@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from pushrec.cli import objective_value, sweep_overrides
@@ -107,6 +108,13 @@ def test_capture_region_experiment_writes_its_figure(tmp_path: Path) -> None:
     assert summary["capture_points"] == summary["outcomes.stopped"]
     assert (out / "fig2_capture_grid.png").stat().st_size > 10_000
     assert (out / "grid.csv").read_text().count("\n") == 10
+    # The error map and the grid's least stopping error, read back from the table.
+    assert (out / "fig_stopping_error_grid.png").stat().st_size > 10_000
+    table = pd.read_csv(out / "grid.csv")
+    best = table.loc[table["stopping_error"].abs().idxmin()]
+    assert summary["least_error"] == pytest.approx(abs(best["stopping_error"]))
+    assert summary["least_error_offset"] == pytest.approx([best["dx"], best["dy"]])
+    assert summary["least_error_outcome"] == best["outcome"]
 
 
 # --- before any trial: the command line is checked by Hydra's own parser and composition ----

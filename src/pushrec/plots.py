@@ -135,6 +135,59 @@ def draw_capture_grid(
     ax.grid(alpha=0.3)
 
 
+def stopping_error_map_figure(
+    offsets: np.ndarray,
+    results: Sequence[TrialResult],
+    *,
+    title: str,
+    path: Path,
+) -> Path:
+    """One push's stopping error (Eq. 1) over its offset grid, on a log colour scale.
+
+    Each cell is one grid trial at its offset from the LIPM capture point (cm); pink circles
+    mark the trials that stopped, crosses those that fell, a white-edged square the least error
+    of the grid and the plus the LIPM point itself (zero offset). A cell without a stopping
+    stance (a fall before touchdown) is left blank. The map shows where, short of a capture
+    region, a step comes nearest to stopping: the evidence for a push no step stops.
+    """
+    from matplotlib.colors import LogNorm
+
+    off = np.asarray(offsets, dtype=float) * 100.0  # cm
+    xs, ys = np.unique(np.round(off[:, 0], 6)), np.unique(np.round(off[:, 1], 6))
+    e = np.full((len(ys), len(xs)), np.nan)
+    for (x, y), r in zip(np.round(off, 6), results, strict=True):
+        e[np.searchsorted(ys, y), np.searchsorted(xs, x)] = abs(float(r.stopping_error))
+    e[~np.isfinite(e)] = np.nan
+    finite = e[np.isfinite(e) & (e > 0)]
+    vmin = max(float(finite.min()) if finite.size else 1e-4, 1e-6)
+    norm = LogNorm(vmin=vmin, vmax=max(float(finite.max()) if finite.size else 1.0, vmin * 10))
+    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    im = ax.pcolormesh(
+        xs, ys, np.ma.masked_invalid(e), norm=norm, cmap="viridis", shading="nearest"
+    )
+    for (x, y), r in zip(off, results, strict=True):
+        if r.outcome == "stopped":
+            ax.plot(x, y, "o", ms=6, color="hotpink", mec="k", mew=0.5)
+        elif r.outcome == "fell":
+            ax.plot(x, y, "x", ms=4, color="w", mew=0.8)
+    errors = np.array([abs(float(r.stopping_error)) for r in results])
+    if np.isfinite(errors).any():
+        i = int(np.nanargmin(np.where(np.isfinite(errors), errors, np.nan)))
+        ax.plot(*off[i], "s", ms=11, mfc="none", mec="w", mew=1.5)
+        ax.plot([], [], "s", mfc="none", mec="k", label=f"least error {errors[i]:.3g} J/kg")
+    ax.plot(0.0, 0.0, "+", ms=16, color="w", mew=2.0)
+    ax.plot([], [], "+", color="k", label="LIPM capture point (zero offset)")
+    ax.plot([], [], "o", color="hotpink", mec="k", label="stopped")
+    ax.plot([], [], "x", color="k", label="fell")
+    ax.set_aspect("equal")
+    ax.set_xlabel("offset x (cm, forward)")
+    ax.set_ylabel("offset y (cm, left)")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=7)
+    fig.colorbar(im, ax=ax, label="stopping error E (J/kg)")
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path, bbox_inches="tight")
+
+
 def capture_sheet_figure(
     panels: Sequence[dict[str, Any]],
     *,

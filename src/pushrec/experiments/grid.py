@@ -3,7 +3,9 @@
 Finds the capture region of a push (paper Fig. 2): which offsets stop the robot, their
 centroid, and its distance from the LIPM capture point; the capture points are also counted at
 the actual step locations, beside the desired-to-actual step error
-(:mod:`pushrec.capture_regions`).
+(:mod:`pushrec.capture_regions`). Beside Fig. 2, the stopping error (Eq. 1) of every offset as
+a map (``fig_stopping_error_grid.png``), and the least of them in the summary: where a push no
+step stops comes nearest to stopping.
 """
 
 from __future__ import annotations
@@ -16,10 +18,23 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from pushrec.capture_regions import counts_line, region_summary, sweep_regions
-from pushrec.plots import capture_grid_figure
-from pushrec.records import PushSpec
+from pushrec.plots import capture_grid_figure, stopping_error_map_figure
+from pushrec.records import PushSpec, TrialResult
 from pushrec.store import open_store
 from pushrec.summary import push_summary, write_summary
+
+
+def _least_error(offsets: np.ndarray, results: list[TrialResult]) -> dict[str, Any]:
+    """The grid trial that came nearest to stopping: its Eq. 1 error, offset and outcome."""
+    errors = np.array([abs(float(r.stopping_error)) for r in results])
+    if not np.isfinite(errors).any():
+        return {}
+    i = int(np.argmin(np.where(np.isfinite(errors), errors, np.inf)))
+    return {
+        "least_error": float(errors[i]),
+        "least_error_offset": offsets[i].tolist(),
+        "least_error_outcome": results[i].outcome,
+    }
 
 
 def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
@@ -43,6 +58,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         "reused": swept.reused,
         "retried": swept.retried,
         **region_summary(region),
+        **_least_error(region.offsets, results),
     }
     write_summary(out_dir, summary)
     pd.DataFrame(
@@ -65,6 +81,13 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         foot_size=(float(cfg.robot.foot_length), float(cfg.robot.foot_width)),
         title=f"{push.force:g} N at {push.angle_deg:g}°: {counts_line(summary)}",
         path=out_dir / "fig2_capture_grid.png",
+    )
+    stopping_error_map_figure(
+        region.offsets,
+        results,
+        title=f"{push.force:g} N at {push.angle_deg:g}°: stopping error per offset "
+        f"(zero offset: {region.nominal.outcome}, E = {abs(region.nominal.stopping_error):.3g})",
+        path=out_dir / "fig_stopping_error_grid.png",
     )
     dist = summary.get("lipm_to_centroid")
     print(
