@@ -148,6 +148,21 @@ def test_a_push_with_no_capture_region_falls_back_to_its_least_error_reached_ste
         ev.capture_target(offsets, results, "reachable", 0.02, "nearest")
 
 
+def test_the_trial_nearest_to_stopping_counts_every_outcome_but_no_missing_stance() -> None:
+    """The grid's least stopping error (``experiment=grid``'s map and ``least_error``): a fall
+    counts, a trial without a stopping stance (non-finite error) does not, the sign is dropped."""
+    results = [_res(o, (0.0, 0.0), (0.0, 0.0)) for o in ("stepped", "fell", "fell", "stepped")]
+    for r, e in zip(results, (0.30, 0.04, float("inf"), -0.02), strict=True):
+        r.stopping_error = e
+    assert ev.nearest_to_stopping(results) == 3
+    results[3].stopping_error = float("nan")
+    assert ev.nearest_to_stopping(results) == 1
+    for r in results:
+        r.stopping_error = float("inf")
+    assert ev.nearest_to_stopping(results) is None
+    assert ev.nearest_to_stopping([]) is None
+
+
 def _xi_at_touchdown(sim: Simulation, spec: TrialSpec) -> tuple[TrialResult, np.ndarray]:
     """The trial, and the LIPM capture point relative to the swing sole when it touched down."""
     seen: list[np.ndarray] = []

@@ -136,6 +136,17 @@ def least_error_step(
     return None if best is None else offsets[best].copy()
 
 
+def nearest_to_stopping(results: Sequence[TrialResult]) -> int | None:
+    """Index of the trial with the least stopping error (Eq. 1), whatever its outcome, or None.
+
+    Trials without a stopping stance (a non-finite error) do not count; None if no trial has
+    one. Where no step stops a push, this is where a step came nearest to stopping it.
+    """
+    errors = np.array([abs(float(r.stopping_error)) for r in results], dtype=float)
+    finite = np.isfinite(errors)
+    return int(np.argmin(np.where(finite, errors, np.inf))) if finite.any() else None
+
+
 def capture_target(
     offsets: np.ndarray,
     results: Sequence[TrialResult],

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from pushrec.evaluation import nearest_to_stopping
 from pushrec.records import TrialResult
 
 
@@ -170,11 +171,10 @@ def stopping_error_map_figure(
             ax.plot(x, y, "o", ms=6, color="hotpink", mec="k", mew=0.5)
         elif r.outcome == "fell":
             ax.plot(x, y, "x", ms=4, color="w", mew=0.8)
-    errors = np.array([abs(float(r.stopping_error)) for r in results])
-    if np.isfinite(errors).any():
-        i = int(np.nanargmin(np.where(np.isfinite(errors), errors, np.nan)))
+    if (i := nearest_to_stopping(results)) is not None:
+        least = abs(float(results[i].stopping_error))
         ax.plot(*off[i], "s", ms=11, mfc="none", mec="w", mew=1.5)
-        ax.plot([], [], "s", mfc="none", mec="k", label=f"least error {errors[i]:.3g} J/kg")
+        ax.plot([], [], "s", mfc="none", mec="k", label=f"least error {least:.3g} J/kg")
     ax.plot(0.0, 0.0, "+", ms=16, color="w", mew=2.0)
     ax.plot([], [], "+", color="k", label="LIPM capture point (zero offset)")
     ax.plot([], [], "o", color="hotpink", mec="k", label="stopped")

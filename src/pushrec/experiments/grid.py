@@ -18,6 +18,7 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from pushrec.capture_regions import counts_line, region_summary, sweep_regions
+from pushrec.evaluation import nearest_to_stopping
 from pushrec.plots import capture_grid_figure, stopping_error_map_figure
 from pushrec.records import PushSpec, TrialResult
 from pushrec.store import open_store
@@ -26,12 +27,11 @@ from pushrec.summary import push_summary, write_summary
 
 def _least_error(offsets: np.ndarray, results: list[TrialResult]) -> dict[str, Any]:
     """The grid trial that came nearest to stopping: its Eq. 1 error, offset and outcome."""
-    errors = np.array([abs(float(r.stopping_error)) for r in results])
-    if not np.isfinite(errors).any():
+    i = nearest_to_stopping(results)
+    if i is None:
         return {}
-    i = int(np.argmin(np.where(np.isfinite(errors), errors, np.inf)))
     return {
-        "least_error": float(errors[i]),
+        "least_error": abs(float(results[i].stopping_error)),
         "least_error_offset": offsets[i].tolist(),
         "least_error_outcome": results[i].outcome,
     }
