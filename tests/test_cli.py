@@ -115,6 +115,7 @@ def test_capture_region_experiment_writes_its_figure(tmp_path: Path) -> None:
     assert summary["least_error"] == pytest.approx(abs(best["stopping_error"]))
     assert summary["least_error_offset"] == pytest.approx([best["dx"], best["dy"]])
     assert summary["least_error_outcome"] == best["outcome"]
+    assert "learned" not in summary  # pure LIPM: no learner's trial to mark
 
 
 # --- before any trial: the command line is checked by Hydra's own parser and composition ----

@@ -72,6 +72,21 @@ def test_second_learner_reuses_the_training_sweep(tmp_path: Path) -> None:
     )
     s = json.loads((run_dir(trial) / "summary.json").read_text())
     assert s["offset"] is not None and any(abs(x) > 1e-6 for x in s["offset"])
+    # On a capture grid of the same push the learner's mark is that trial: its offset, its end.
+    grid = pushrec(
+        "experiment=grid",
+        "learner=cubic",
+        f"learner.load={tmp_path}/a/learner.json",
+        "push.force=350",
+        "grid.n=3",
+        f"cache.dir={tmp_path}/cache",
+        "tracking=none",
+        f"hydra.run.dir={tmp_path}/d",
+    )
+    learned = json.loads((run_dir(grid) / "summary.json").read_text())["learned"]
+    assert learned["name"] == "cubic" and learned["outcome"] == s["outcome"]
+    assert learned["offset"] == pytest.approx(s["offset"], abs=1e-12)
+    assert learned["stopping_error"] == pytest.approx(abs(s["stopping_error"]), abs=1e-12)
 
 
 def test_an_interrupted_sweep_loses_no_finished_trial(tmp_path: Path) -> None:

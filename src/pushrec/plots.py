@@ -142,6 +142,7 @@ def stopping_error_map_figure(
     *,
     title: str,
     path: Path,
+    learned: dict[str, Any] | None = None,
 ) -> Path:
     """One push's stopping error (Eq. 1) over its offset grid, on a log colour scale.
 
@@ -150,6 +151,8 @@ def stopping_error_map_figure(
     of the grid and the plus the LIPM point itself (zero offset). A cell without a stopping
     stance (a fall before touchdown) is left blank. The map shows where, short of a capture
     region, a step comes nearest to stopping: the evidence for a push no step stops.
+    ``learned`` (``name``, ``offset`` m, ``outcome``, ``stopping_error``) marks a learner's own
+    trial of the push with an orange diamond.
     """
     from matplotlib.colors import LogNorm
 
@@ -177,6 +180,12 @@ def stopping_error_map_figure(
         ax.plot([], [], "s", mfc="none", mec="k", label=f"least error {least:.3g} J/kg")
     ax.plot(0.0, 0.0, "+", ms=16, color="w", mew=2.0)
     ax.plot([], [], "+", color="k", label="LIPM capture point (zero offset)")
+    if learned is not None:
+        lx, ly = (np.asarray(learned["offset"], dtype=float) * 100.0).tolist()
+        label = (
+            f"{learned['name']}'s offset: {learned['outcome']}, E {learned['stopping_error']:.3g}"
+        )
+        ax.plot(lx, ly, "D", ms=8, color="tab:orange", mec="k", label=label)
     ax.plot([], [], "o", color="hotpink", mec="k", label="stopped")
     ax.plot([], [], "x", color="k", label="fell")
     ax.set_aspect("equal")

@@ -5,7 +5,8 @@ centroid, and its distance from the LIPM capture point; the capture points are a
 the actual step locations, beside the desired-to-actual step error
 (:mod:`pushrec.capture_regions`). Beside Fig. 2, the stopping error (Eq. 1) of every offset as
 a map (``fig_stopping_error_grid.png``), and the least of them in the summary: where a push no
-step stops comes nearest to stopping.
+step stops comes nearest to stopping. With a learner (``learner=gp learner.load=...``) the
+summary and the map also give the offset that learner asks for and how its trial ends.
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from omegaconf import DictConfig
 
 from pushrec.capture_regions import counts_line, region_summary, sweep_regions
 from pushrec.evaluation import nearest_to_stopping
+from pushrec.learners.base import NoOffset, build
 from pushrec.plots import capture_grid_figure, stopping_error_map_figure
-from pushrec.records import PushSpec, TrialResult
+from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import open_store
 from pushrec.summary import push_summary, write_summary
+from pushrec.trial import Simulation
 
 
 def _least_error(offsets: np.ndarray, results: list[TrialResult]) -> dict[str, Any]:
@@ -34,6 +37,29 @@ def _least_error(offsets: np.ndarray, results: list[TrialResult]) -> dict[str, A
         "least_error": abs(float(results[i].stopping_error)),
         "least_error_offset": offsets[i].tolist(),
         "least_error_outcome": results[i].outcome,
+    }
+
+
+def _learned_trial(cfg: DictConfig, push: PushSpec) -> dict[str, Any] | None:
+    """The configured learner's own trial of the push (``learner.load``), or None for pure LIPM.
+
+    The offset it asked for (from its trial's LIPM point, which can differ from the grid
+    centre's by millimetres), how that trial ended and its stopping error: where the learner
+    steps on the map of the push's capture region.
+    """
+    learner = build(cfg.learner)
+    if learner is None or isinstance(learner, NoOffset):
+        return None
+    sim = Simulation(cfg)
+    try:
+        r = sim.run(TrialSpec(push=push), learner=learner)
+    finally:
+        sim.close()
+    return {
+        "name": str(cfg.learner.name),
+        "offset": r.offset.tolist(),
+        "outcome": r.outcome,
+        "stopping_error": abs(float(r.stopping_error)),
     }
 
 
@@ -60,6 +86,8 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         **region_summary(region),
         **_least_error(region.offsets, results),
     }
+    if (learned := _learned_trial(cfg, push)) is not None:
+        summary["learned"] = learned
     write_summary(out_dir, summary)
     pd.DataFrame(
         {
@@ -88,6 +116,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         title=f"{push.force:g} N at {push.angle_deg:g}°: stopping error per offset "
         f"(zero offset: {region.nominal.outcome}, E = {abs(region.nominal.stopping_error):.3g})",
         path=out_dir / "fig_stopping_error_grid.png",
+        learned=learned,
     )
     dist = summary.get("lipm_to_centroid")
     print(
