@@ -56,6 +56,10 @@ def test_one_pushed_trial_writes_summary_and_names_its_directory(tmp_path: Path)
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for col in ("time", "phase", "com_x", "com_vel_y", "ankle_x", "cop_x", "tau_left_knee"):
         assert col in header
+    table = pd.read_csv(out / "timeseries.csv")
+    # Settled on its right foot before the push: that sole flat, the torso upright.
+    assert table["right_sole_tilt"].iloc[0] < 1.0 and table["torso_tilt"].iloc[0] < 2.0
+    assert table["left_sole_tilt"].between(0.0, 180.0).all()
 
 
 @pytest.mark.slow

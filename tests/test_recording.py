@@ -1,11 +1,13 @@
-"""The recorder's measures that no end rule reads: the support foot's time off the floor."""
+"""The recorder's measures that no end rule reads: the support foot's time off the floor, tilts."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from pushrec.recording import SupportAirTime
+from pushrec.controllers.kinematics import rot_axis
+from pushrec.recording import SupportAirTime, tilt_deg
 from pushrec.records import PushSpec, TrialResult
 from pushrec.sectors import Outcomes, report, sectors_from_config
 
@@ -71,3 +73,15 @@ def test_the_outcome_line_says_when_the_support_foot_left_the_floor() -> None:
     )
     assert "support foot" not in outcome_line(TrialResult(**base, support_air_time=0.0))
     assert "support foot" not in outcome_line(TrialResult(outcome="error"))  # not measured
+
+
+def test_tilt_is_the_angle_of_a_body_z_axis_from_vertical_whatever_the_heading() -> None:
+    """``*_sole_tilt`` and ``torso_tilt`` of the time series: a sole on its toe shows, a yaw not."""
+    assert tilt_deg(np.eye(3)) == pytest.approx(0.0, abs=1e-12)
+    yaw = rot_axis((0.0, 0.0, 1.0), 1.2)
+    assert tilt_deg(yaw) == pytest.approx(0.0, abs=1e-9)
+    for axis in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)):
+        for deg in (5.0, 30.0, 80.0, 120.0):
+            rot = yaw @ rot_axis(axis, np.radians(deg))
+            assert tilt_deg(rot) == pytest.approx(deg, abs=1e-9)
+    assert tilt_deg(rot_axis((1.0, 0.0, 0.0), np.pi)) == pytest.approx(180.0)

@@ -22,6 +22,14 @@ from pushrec.records import Phase, StepQuery, TrialResult
 STANCE_PHASES = (Phase.STANCE, Phase.DOUBLE, Phase.BRACE)
 
 
+def tilt_deg(rot: np.ndarray) -> float:
+    """How far a body's z axis is from vertical, degrees (0: a sole flat, a torso upright).
+
+    One number whatever the heading: a sole that rolls onto its toe or its edge shows here.
+    """
+    return float(np.degrees(np.arccos(np.clip(rot[2, 2], -1.0, 1.0))))
+
+
 class ControlReport(Protocol):
     """What the control systems report about themselves (read-only)."""
 
@@ -125,6 +133,8 @@ class TrialRecorder:
                 for side in rb.SIDES
                 for i, a in enumerate("xyz")
             },
+            **{f"{side}_sole_tilt": tilt_deg(s.feet[side].rot) for side in rb.SIDES},
+            "torso_tilt": tilt_deg(s.base_rot),
             **{f"tau_{n}": float(x) for n, x in zip(rb.joint_names(), tau, strict=True)},
         }
         assert self.rows is not None
