@@ -30,6 +30,7 @@ from omegaconf import DictConfig
 from pushrec.backends.base import RobotState
 from pushrec.config import register
 from pushrec.crossing_geometry import sector_test_pushes
+from pushrec.recording import tilt_deg
 from pushrec.records import PushSpec, TrialSpec
 from pushrec.trial import Simulation
 
@@ -45,7 +46,7 @@ def _cfg(overrides: list[str]) -> DictConfig:
 def _tilt_and_turn(rot: np.ndarray, rot0: np.ndarray) -> tuple[float, float]:
     """The sole's tilt from the floor's plane and its turn about the vertical since ``rot0``,
     degrees."""
-    tilt = math.degrees(math.acos(min(1.0, max(-1.0, float(rot[2, 2])))))
+    tilt = tilt_deg(rot)
     turn = math.atan2(float(rot[1, 0]), float(rot[0, 0])) - math.atan2(
         float(rot0[1, 0]), float(rot0[0, 0])
     )

@@ -41,7 +41,7 @@ from pushrec import robot as rb
 from pushrec.backends.base import RobotState
 from pushrec.config import OfflineProtocolConfig, to_schema
 from pushrec.controllers.kinematics import rot_z
-from pushrec.protocols import push_grid
+from pushrec.protocols import offline_pushes
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.sectors import sector_of, sectors_from_config
 from pushrec.trial import Simulation
@@ -145,12 +145,10 @@ class CrossedStances:
 
 def sector_test_pushes(cfg: DictConfig, sector: str) -> list[PushSpec]:
     """The off-line test grid's pushes (``push.test``) in one sector of ``evaluate.sectors``."""
-    proto = to_schema(cfg.push, OfflineProtocolConfig)
-    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
     sectors = sectors_from_config(cfg.evaluate.sectors)
     return [
         p
-        for p in push_grid(proto.test, duration=proto.duration, point=point)
+        for p in offline_pushes(to_schema(cfg.push, OfflineProtocolConfig), "test")
         if sector_of(p.angle_deg, sectors) == sector
     ]
 

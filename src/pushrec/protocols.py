@@ -11,7 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from pushrec.config import OfflineTestConfig, OnlineProtocolConfig, PushGridConfig, RangeConfig
+from pushrec.config import (
+    OfflineProtocolConfig,
+    OfflineTestConfig,
+    OnlineProtocolConfig,
+    PushGridConfig,
+    RangeConfig,
+)
 from pushrec.records import PushSpec
 
 
@@ -100,3 +106,17 @@ def streams(proto: OnlineProtocolConfig, phases: Any) -> dict[str, list[PushSpec
         "learn": draw_pushes(proto, int(phases.learn), learning),
         "post": shared[: int(phases.post)],
     }
+
+
+OFFLINE_SETS = ("train", "test", "test_random")
+
+
+def offline_pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
+    """The off-line protocol's pushes: the ``train`` or ``test`` grid or the ``test_random`` set."""
+    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
+    if which == "test_random":
+        return random_test_pushes(proto.test, duration=proto.duration, point=point)
+    if which not in OFFLINE_SETS:
+        raise ValueError(f"off-line push set {which!r}: expected one of {', '.join(OFFLINE_SETS)}")
+    grid = proto.train if which == "train" else proto.test
+    return push_grid(grid, duration=proto.duration, point=point)

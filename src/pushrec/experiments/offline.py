@@ -48,7 +48,7 @@ from pushrec.learners.base import (
 from pushrec.learners.cubic import CubicOffset
 from pushrec.oracle import Oracle, oracle_summary, sweep_oracle
 from pushrec.parallel import Sweep, map_configured
-from pushrec.protocols import offset_grid, push_grid, random_test_pushes
+from pushrec.protocols import offline_pushes, offset_grid
 from pushrec.records import OffsetSample, PushSpec, TrialResult, TrialSpec
 from pushrec.store import TrialStore, open_store
 from pushrec.summary import write_summary
@@ -83,14 +83,6 @@ def one_step_config(cfg: DictConfig) -> DictConfig:
     return one
 
 
-def _pushes(proto: OfflineProtocolConfig, which: str) -> list[PushSpec]:
-    point = (float(proto.point[0]), float(proto.point[1]), float(proto.point[2]))
-    if which == "test_random":
-        return random_test_pushes(proto.test, duration=proto.duration, point=point)
-    grid = proto.train if which == "train" else proto.test
-    return push_grid(grid, duration=proto.duration, point=point)
-
-
 def _key(p: PushSpec) -> tuple[float, float]:
     return (round(p.force, 6), round(p.angle_deg % 360.0, 6))
 
@@ -111,7 +103,7 @@ def train(
     cfg: DictConfig, proto: OfflineProtocolConfig, store: TrialStore | None
 ) -> dict[str, Any]:
     """The training sweep and the learning samples (one per push with a capture point)."""
-    pushes = _pushes(proto, "train")
+    pushes = offline_pushes(proto, "train")
     offsets = offset_grid(proto.offsets.n, proto.offsets.span)
     nominal = _sweep(
         cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in pushes], store, "train: LIPM"
@@ -260,7 +252,7 @@ def _test_set(
 
     ``name`` is ``test`` (the grid) or ``test_random`` (the random set).
     """
-    pushes = _pushes(proto, name)
+    pushes = offline_pushes(proto, name)
     key = fingerprint(learner)
     lipm_sweep = _sweep(
         cfg, [TrialSpec(push=p, offset=(0.0, 0.0)) for p in pushes], store, f"{name}: LIPM"
