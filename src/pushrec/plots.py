@@ -151,8 +151,8 @@ def stopping_error_map_figure(
     of the grid and the plus the LIPM point itself (zero offset). A cell without a stopping
     stance (a fall before touchdown) is left blank. The map shows where, short of a capture
     region, a step comes nearest to stopping: the evidence for a push no step stops.
-    ``learned`` (``name``, ``offset`` m, ``outcome``, ``stopping_error``) marks a learner's own
-    trial of the push with an orange diamond.
+    ``learned`` (``name``, ``offset`` m, ``outcome``, ``stopping_error``; None where the trial
+    has none) marks a learner's own trial of the push with an orange diamond.
     """
     from matplotlib.colors import LogNorm
 
@@ -180,10 +180,11 @@ def stopping_error_map_figure(
         ax.plot([], [], "s", mfc="none", mec="k", label=f"least error {least:.3g} J/kg")
     ax.plot(0.0, 0.0, "+", ms=16, color="w", mew=2.0)
     ax.plot([], [], "+", color="k", label="LIPM capture point (zero offset)")
-    if learned is not None:
+    if learned is not None and learned["offset"] is not None:
         lx, ly = (np.asarray(learned["offset"], dtype=float) * 100.0).tolist()
-        label = (
-            f"{learned['name']}'s offset: {learned['outcome']}, E {learned['stopping_error']:.3g}"
+        e = learned["stopping_error"]
+        label = f"{learned['name']}'s offset: {learned['outcome']}" + (
+            f", E {e:.3g}" if e is not None else ""
         )
         ax.plot(lx, ly, "D", ms=8, color="tab:orange", mec="k", label=label)
     ax.plot([], [], "o", color="hotpink", mec="k", label="stopped")

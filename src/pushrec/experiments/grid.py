@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 
 from pushrec.capture_regions import counts_line, region_summary, sweep_regions
 from pushrec.evaluation import nearest_to_stopping
-from pushrec.learners.base import NoOffset, build
+from pushrec.learners.base import Learner, NoOffset, build
 from pushrec.plots import capture_grid_figure, stopping_error_map_figure
 from pushrec.records import PushSpec, TrialResult, TrialSpec
 from pushrec.store import open_store
@@ -40,14 +40,15 @@ def _least_error(offsets: np.ndarray, results: list[TrialResult]) -> dict[str, A
     }
 
 
-def _learned_trial(cfg: DictConfig, push: PushSpec) -> dict[str, Any] | None:
-    """The configured learner's own trial of the push (``learner.load``), or None for pure LIPM.
+def _learned_trial(
+    cfg: DictConfig, push: PushSpec, learner: Learner | None
+) -> dict[str, Any] | None:
+    """A learner's own trial of the push (``learner.load``), or None for pure LIPM.
 
     The offset it asked for (from its trial's LIPM point, which can differ from the grid
-    centre's by millimetres), how that trial ended and its stopping error: where the learner
-    steps on the map of the push's capture region.
+    centre's by millimetres), how that trial ended and its stopping error (None where the trial
+    has none): where the learner steps on the map of the push's capture region.
     """
-    learner = build(cfg.learner)
     if learner is None or isinstance(learner, NoOffset):
         return None
     sim = Simulation(cfg)
@@ -55,17 +56,19 @@ def _learned_trial(cfg: DictConfig, push: PushSpec) -> dict[str, Any] | None:
         r = sim.run(TrialSpec(push=push), learner=learner)
     finally:
         sim.close()
+    error = abs(float(r.stopping_error))
     return {
         "name": str(cfg.learner.name),
-        "offset": r.offset.tolist(),
+        "offset": r.offset.tolist() if np.all(np.isfinite(r.offset)) else None,
         "outcome": r.outcome,
-        "stopping_error": abs(float(r.stopping_error)),
+        "stopping_error": error if np.isfinite(error) else None,
     }
 
 
 def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
     """Sweep the grid for the configured push; write summary, table and Fig. 2."""
     push = PushSpec.from_config(cfg.push)
+    learner = build(cfg.learner)  # a bad learner.load fails before the sweep
     store = open_store(cfg)
     try:
         swept = sweep_regions(cfg, [push], int(cfg.grid.n), float(cfg.grid.span), store)
@@ -86,7 +89,7 @@ def run(cfg: DictConfig, out_dir: Path) -> dict[str, Any]:
         **region_summary(region),
         **_least_error(region.offsets, results),
     }
-    if (learned := _learned_trial(cfg, push)) is not None:
+    if (learned := _learned_trial(cfg, push, learner)) is not None:
         summary["learned"] = learned
     write_summary(out_dir, summary)
     pd.DataFrame(
