@@ -149,6 +149,8 @@ def pushrec_fails(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str
         (["-m", "learner=cubic,cubik"], ["learner/cubik", "Did you mean 'learner=cubic'"]),
         (["-m", "push.forse=1,2"], ["'push.forse'", "Did you mean 'push.force'"]),
         (["push.force=[1"], ["push.force=[1"]),  # the override grammar itself
+        # A capture grid with a learner: its file is checked before any grid trial runs.
+        (["experiment=grid", "learner=gp", "learner.load=none.skops"], ["none.skops: no such"]),
     ],
 )
 def test_a_bad_command_line_fails_with_one_clear_line(
